@@ -1,0 +1,314 @@
+//! Building a simulation in code: fluid blocks on a lattice, tanks and box obstacles sampled
+//! with boundary particles.
+
+use crate::boundary::Boundary;
+use crate::grid::GridError;
+use crate::math::{Real, Vec3};
+use crate::params::{ParamError, SimParams};
+use crate::particles::{Layer, NewParticle, Particles};
+use crate::rng::SplitMix64;
+use crate::simulation::Simulation;
+
+/// A box of fluid filled on a cubic lattice of its layer's spacing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidBlock {
+    /// Lower corner (m).
+    pub min: Vec3,
+    /// Upper corner (m).
+    pub max: Vec3,
+    /// Layer of its particles.
+    pub layer: Layer,
+    /// Initial velocity (m/s).
+    pub velocity: Vec3,
+    /// Material index.
+    pub material: u16,
+}
+
+/// A solid sampled with boundary particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Solid {
+    /// A tank whose inner faces are the given box: walls on every non-periodic axis, the top
+    /// (+z) face left open when `open_top`.
+    Tank {
+        /// Inner lower corner (m).
+        min: Vec3,
+        /// Inner upper corner (m).
+        max: Vec3,
+        /// Leave the +z face open.
+        open_top: bool,
+    },
+    /// A solid box obstacle.
+    Block {
+        /// Lower corner (m).
+        min: Vec3,
+        /// Upper corner (m).
+        max: Vec3,
+    },
+}
+
+impl Solid {
+    /// Whether `x` lies inside the solid material (not the fluid space of a tank).
+    fn contains(&self, x: Vec3, periodic: [bool; 3]) -> bool {
+        match *self {
+            Solid::Tank { min, max, open_top } => (0..3).any(|k| {
+                !periodic[k] && (x[k] < min[k] || (x[k] > max[k] && !(k == 2 && open_top)))
+            }),
+            Solid::Block { min, max } => (0..3).all(|k| x[k] > min[k] && x[k] < max[k]),
+        }
+    }
+}
+
+/// Why a simulation could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The neighbour grid does not fit.
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    /// There is no fluid particle.
+    #[error(
+        "the scene has no fluid particles (every fluid block is empty or smaller than one spacing)"
+    )]
+    NoFluid,
+    /// A fluid block extends outside the domain.
+    #[error(
+        "fluid block {block} ({min:?} .. {max:?}) extends outside the domain {dmin:?} .. {dmax:?}"
+    )]
+    FluidOutsideDomain {
+        /// Index of the block.
+        block: usize,
+        /// Its lower corner.
+        min: [Real; 3],
+        /// Its upper corner.
+        max: [Real; 3],
+        /// Domain lower corner.
+        dmin: [Real; 3],
+        /// Domain upper corner.
+        dmax: [Real; 3],
+    },
+    /// A fluid block overlaps a solid.
+    #[error("fluid block {block} overlaps solid {solid}: {count} of its particles lie inside it")]
+    FluidOverlapsSolid {
+        /// Index of the block.
+        block: usize,
+        /// Index of the solid.
+        solid: usize,
+        /// Particles inside.
+        count: usize,
+    },
+    /// A solid's walls reach outside the domain.
+    #[error(
+        "solid {solid} with walls {thickness} m thick reaches outside the domain; enlarge the domain by the wall thickness"
+    )]
+    SolidOutsideDomain {
+        /// Index of the solid.
+        solid: usize,
+        /// Wall thickness (m).
+        thickness: Real,
+    },
+}
+
+/// Builds a [`Simulation`].
+///
+/// ```
+/// use sph_core::{Domain, FluidBlock, Layer, SimParams, SimulationBuilder, Solid, Vec3};
+/// let domain = Domain::new(Vec3::splat(-0.05), Vec3::new(0.45, 0.25, 0.45));
+/// let params = SimParams::new(domain, 0.02);
+/// let mut sim = SimulationBuilder::new(params)
+///     .fluid_block(FluidBlock {
+///         min: Vec3::ZERO,
+///         max: Vec3::new(0.1, 0.2, 0.2),
+///         layer: Layer::Large,
+///         velocity: Vec3::ZERO,
+///         material: 0,
+///     })
+///     .solid(Solid::Tank { min: Vec3::ZERO, max: Vec3::new(0.4, 0.2, 0.4), open_top: true })
+///     .build()
+///     .unwrap();
+/// let report = sim.step().unwrap();
+/// assert_eq!(report.step, 1);
+/// assert_eq!(sim.particles().len(), 5 * 10 * 10);
+/// for (name, t) in sim.timings().entries().iter().map(|e| (e.name, e.total)) {
+///     println!("{name}: {t:?}");
+/// }
+/// ```
+#[derive(Clone, Debug)]
+#[must_use = "a builder does nothing until build() is called"]
+pub struct SimulationBuilder {
+    params: SimParams,
+    blocks: Vec<FluidBlock>,
+    solids: Vec<Solid>,
+    boundary_spacing: Option<Real>,
+    jitter: Real,
+    seed: u64,
+}
+
+impl SimulationBuilder {
+    /// Starts from parameters.
+    pub fn new(params: SimParams) -> Self {
+        Self {
+            params,
+            blocks: Vec::new(),
+            solids: Vec::new(),
+            boundary_spacing: None,
+            jitter: 0.0,
+            seed: 0,
+        }
+    }
+
+    /// Adds a fluid block.
+    pub fn fluid_block(mut self, b: FluidBlock) -> Self {
+        self.blocks.push(b);
+        self
+    }
+
+    /// Adds a solid.
+    pub fn solid(mut self, s: Solid) -> Self {
+        self.solids.push(s);
+        self
+    }
+
+    /// Spacing of boundary particles (default: the smallest spacing of the fluid blocks).
+    pub fn boundary_spacing(mut self, s: Real) -> Self {
+        self.boundary_spacing = Some(s);
+        self
+    }
+
+    /// Displaces every fluid particle by a uniform random offset of up to `fraction` of its
+    /// spacing per axis, from `seed`.
+    pub fn jitter(mut self, fraction: Real, seed: u64) -> Self {
+        self.jitter = fraction;
+        self.seed = seed;
+        self
+    }
+
+    /// The lattice points of a block (cell centres of a spacing-`s` grid inside the box).
+    pub fn lattice(min: Vec3, max: Vec3, s: Real) -> Vec<Vec3> {
+        let n = ((max - min) / s + Vec3::splat(1e-9)).floor();
+        let (nx, ny, nz) = (
+            n.x.max(0.0) as usize,
+            n.y.max(0.0) as usize,
+            n.z.max(0.0) as usize,
+        );
+        let mut out = Vec::with_capacity(nx * ny * nz);
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    out.push(min + (Vec3::new(i as Real, j as Real, k as Real) + 0.5) * s);
+                }
+            }
+        }
+        out
+    }
+
+    /// Boundary particles of one solid, `layers` thick at spacing `s`.
+    fn sample_solid(&self, solid: &Solid, s: Real, thickness: Real) -> Vec<Vec3> {
+        let d = &self.params.domain;
+        let (lo, hi) = match *solid {
+            Solid::Tank { min, max, .. } => {
+                (min - Vec3::splat(thickness), max + Vec3::splat(thickness))
+            }
+            Solid::Block { min, max } => (min, max),
+        };
+        let (mut lo, mut hi) = (lo, hi);
+        for k in 0..3 {
+            if d.periodic[k] {
+                lo[k] = d.min[k];
+                hi[k] = d.max[k];
+            }
+        }
+        Self::lattice(lo, hi, s)
+            .into_iter()
+            .filter(|&x| match *solid {
+                Solid::Tank { .. } => solid.contains(x, d.periodic),
+                // Only the shell a fluid particle can see.
+                Solid::Block { min, max } => {
+                    (0..3).any(|k| x[k] - min[k] < thickness || max[k] - x[k] < thickness)
+                }
+            })
+            .collect()
+    }
+
+    /// Validates and builds.
+    pub fn build(self) -> Result<Simulation, BuildError> {
+        self.params.validate()?;
+        let layers = self.params.layers();
+        let d = self.params.domain;
+        let mut particles = Particles::new();
+        let mut rng = SplitMix64::new(self.seed);
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let outside =
+                (0..3).any(|k| b.min[k] < d.min[k] - 1e-12 || b.max[k] > d.max[k] + 1e-12);
+            if outside {
+                return Err(BuildError::FluidOutsideDomain {
+                    block: bi,
+                    min: b.min.to_array(),
+                    max: b.max.to_array(),
+                    dmin: d.min.to_array(),
+                    dmax: d.max.to_array(),
+                });
+            }
+            let s = layers.spacing[b.layer.index()];
+            let pts = Self::lattice(b.min, b.max, s);
+            for (si, solid) in self.solids.iter().enumerate() {
+                let count = pts
+                    .iter()
+                    .filter(|&&x| solid.contains(x, d.periodic))
+                    .count();
+                if count > 0 {
+                    return Err(BuildError::FluidOverlapsSolid {
+                        block: bi,
+                        solid: si,
+                        count,
+                    });
+                }
+            }
+            for x in pts {
+                let x = if self.jitter > 0.0 {
+                    let j = Vec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    );
+                    d.wrap(x + j * self.jitter * s)
+                } else {
+                    x
+                };
+                particles.push(NewParticle {
+                    x,
+                    v: b.velocity,
+                    mass: layers.mass[b.layer.index()],
+                    layer: b.layer,
+                    material: b.material,
+                    density: self.params.fluid.rest_density,
+                });
+            }
+        }
+        if particles.is_empty() {
+            return Err(BuildError::NoFluid);
+        }
+        let has_small = self.blocks.iter().any(|b| b.layer == Layer::Small);
+        let sb = self.boundary_spacing.unwrap_or(if has_small {
+            layers.spacing[1]
+        } else {
+            layers.spacing[0]
+        });
+        // Thick enough that the largest support sees a full wall.
+        let thickness = (layers.max_support() / sb).ceil() * sb;
+        let mut boundary = Boundary::default();
+        for (si, solid) in self.solids.iter().enumerate() {
+            let pts = self.sample_solid(solid, sb, thickness);
+            if pts.iter().any(|&x| !d.contains(x)) {
+                return Err(BuildError::SolidOutsideDomain {
+                    solid: si,
+                    thickness,
+                });
+            }
+            boundary.x.extend(pts);
+        }
+        boundary.compute_volumes(self.params.kernel, self.params.support_factor * sb, d);
+        Simulation::from_parts(self.params, particles, boundary)
+    }
+}

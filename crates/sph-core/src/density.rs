@@ -1,0 +1,47 @@
+//! Density by summation (eq 4) with the two-scale symmetrised kernel
+//! `W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2`, plus the Akinci boundary term, and the pressure
+//! from Tait's equation (eq 13).
+
+use crate::boundary::Boundary;
+use crate::domain::Domain;
+use crate::eos::Tait;
+use crate::grid::NeighborLists;
+use crate::kernel::Kernel;
+use crate::math::Real;
+use crate::particles::Particles;
+use rayon::prelude::*;
+
+/// Computes `density` and `pressure` of every particle.
+pub(crate) fn density_and_pressure<K: Kernel>(
+    k: &[K; 2],
+    domain: &Domain,
+    rest_density: Real,
+    eos: &Tait,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+) {
+    let (x, mass, layer) = (&p.x, &p.mass, &p.layer);
+    p.density
+        .par_iter_mut()
+        .zip(p.pressure.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (rho, pr))| {
+            let ki = &k[layer[i].index()];
+            let xi = x[i];
+            let mut sum = mass[i] * ki.w_zero();
+            for &j in nb.of(i) {
+                let j = j as usize;
+                let r = domain.separation(xi, x[j]).length();
+                sum += mass[j] * 0.5 * (ki.w(r) + k[layer[j].index()].w(r));
+            }
+            let mut wall = 0.0;
+            for &b in bnb.of(i) {
+                let b = b as usize;
+                wall += boundary.volume[b] * ki.w(domain.separation(xi, boundary.x[b]).length());
+            }
+            *rho = sum + rest_density * wall;
+            *pr = eos.pressure(*rho);
+        });
+}

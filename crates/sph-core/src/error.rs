@@ -1,0 +1,59 @@
+//! Errors a step can return. A failing step leaves the state as it was after the last good
+//! step's output was taken, and is never silently written out.
+
+use crate::math::Real;
+use crate::particles::ParticleId;
+
+/// Why a step failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A quantity became NaN or infinite.
+    #[error("non-finite {quantity} at particle {id} in step {step} (t = {time} s)")]
+    NonFinite {
+        /// Which quantity (`acceleration`, `velocity`, `position`, `density`).
+        quantity: &'static str,
+        /// The first particle, in store order, that has it.
+        id: ParticleId,
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: Real,
+    },
+    /// A fixed time step exceeded the CFL bound.
+    #[error(
+        "time step {dt} s violates the CFL bound in step {step} (t = {time} s): dt (c0 + |v|max) / s = {cfl:.3} > limit {limit} (fastest particle {id} at {speed:.3} m/s); use a smaller dt or adaptive stepping"
+    )]
+    CflViolation {
+        /// The step (s).
+        dt: Real,
+        /// Measured CFL number.
+        cfl: Real,
+        /// The limit.
+        limit: Real,
+        /// Fastest particle.
+        id: ParticleId,
+        /// Its speed (m/s).
+        speed: Real,
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: Real,
+    },
+    /// A particle moved faster than the numerical speed of sound: the weakly compressible
+    /// model no longer holds, and the run has blown up.
+    #[error(
+        "particle {id} reached {speed:.3} m/s, above the speed of sound c0 = {c0} m/s, in step {step} (t = {time} s): the run is unstable (raise fluid.speed_of_sound or reduce the time step)"
+    )]
+    SupersonicParticle {
+        /// The particle.
+        id: ParticleId,
+        /// Its speed (m/s).
+        speed: Real,
+        /// Speed of sound (m/s).
+        c0: Real,
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: Real,
+    },
+}

@@ -1,0 +1,101 @@
+//! Internal forces: pressure (eq 14), viscosity (eq 15), artificial viscosity and gravity, in
+//! one pass over the neighbour lists. The pair terms live in their own modules.
+
+mod pressure;
+mod viscosity;
+
+use crate::boundary::Boundary;
+use crate::domain::Domain;
+use crate::grid::NeighborLists;
+use crate::kernel::Kernel;
+use crate::math::{Real, Vec3};
+use crate::params::{SimParams, TwoScaleForm};
+use crate::particles::Particles;
+use rayon::prelude::*;
+
+/// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
+pub(crate) fn internal_forces<K: Kernel>(
+    k: &[K; 2],
+    params: &SimParams,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+) {
+    let domain: &Domain = &params.domain;
+    let paper = params.form == TwoScaleForm::Paper;
+    let f = &params.fluid;
+    let (mu, alpha, c0, rho0, g) = (
+        f.viscosity,
+        f.artificial_viscosity,
+        f.speed_of_sound,
+        f.rest_density,
+        params.gravity,
+    );
+    let (x, v, mass, rho, pres, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.pressure, &p.layer);
+    p.a.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let ki = &k[layer[i].index()];
+        let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
+        let pi = pres[i] / (rho_i * rho_i);
+        let hi = ki.support();
+        let mut acc_p = Vec3::ZERO;
+        let mut lap_v = Vec3::ZERO;
+        for &j in nb.of(i) {
+            let j = j as usize;
+            let kj = &k[layer[j].index()];
+            let xij = domain.separation(xi, x[j]);
+            let r = xij.length();
+            if r <= 0.0 {
+                continue;
+            }
+            let grad = xij * (0.5 * (ki.dw_dr(r) + kj.dw_dr(r)) / r);
+            let m_pair = if paper { 0.5 * (mi + mass[j]) } else { mass[j] };
+            let pj = pres[j] / (rho[j] * rho[j]);
+            acc_p += pressure::pair(m_pair, pi, pj, grad);
+            if alpha > 0.0 {
+                let h = 0.25 * (hi + kj.support());
+                acc_p += viscosity::monaghan_pair(
+                    alpha,
+                    c0,
+                    h,
+                    mass[j],
+                    0.5 * (rho_i + rho[j]),
+                    vi - v[j],
+                    xij,
+                    r,
+                    grad,
+                );
+            }
+            if mu > 0.0 {
+                let vol = if paper {
+                    0.5 * (mi / rho_i + mass[j] / rho[j])
+                } else {
+                    mass[j] / rho[j]
+                };
+                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, 0.5 * (ki.lap(r) + kj.lap(r)));
+            }
+        }
+        for &b in bnb.of(i) {
+            let b = b as usize;
+            let xib = domain.separation(xi, boundary.x[b]);
+            let r = xib.length();
+            if r <= 0.0 {
+                continue;
+            }
+            let grad = ki.grad(xib, r);
+            let psi = rho0 * boundary.volume[b];
+            // Pressure mirroring: p_b / rho_b^2 = p_i / rho_i^2.
+            acc_p += pressure::pair(psi, pi, pi, grad);
+            if alpha > 0.0 {
+                acc_p +=
+                    viscosity::monaghan_pair(alpha, c0, 0.5 * hi, psi, rho_i, vi, xib, r, grad);
+            }
+        }
+        *a = g + acc_p + lap_v * (mu / rho_i);
+    });
+}
+
+/// Largest `|a|` (m/s^2), for the body-force time-step limit.
+pub(crate) fn max_acceleration(a: &[Vec3]) -> Real {
+    crate::reduce::max_idx(a.len(), |i| a[i].length())
+}

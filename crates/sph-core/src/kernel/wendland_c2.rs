@@ -1,0 +1,53 @@
+//! Wendland C2 kernel (Wendland 1995; 3-D normalisation from Dehnen & Aly 2012, MNRAS 425).
+
+use super::{Kernel, brookshaw_lap};
+use crate::math::{PI, Real};
+
+/// `W = 21/(2 pi h^3) (1-q)^4 (1+4q)` for `q = r/h < 1`.
+#[derive(Clone, Copy, Debug)]
+pub struct WendlandC2 {
+    h: Real,
+    inv_h: Real,
+    k: Real,
+}
+
+impl Kernel for WendlandC2 {
+    fn new(h: Real) -> Self {
+        Self {
+            h,
+            inv_h: 1.0 / h,
+            k: 21.0 / (2.0 * PI * h * h * h),
+        }
+    }
+
+    fn support(&self) -> Real {
+        self.h
+    }
+
+    #[inline]
+    fn w(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let d = 1.0 - q;
+        let d2 = d * d;
+        self.k * d2 * d2 * (1.0 + 4.0 * q)
+    }
+
+    /// `dW/dr = -20 q (1-q)^3 k / h`.
+    #[inline]
+    fn dw_dr(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let d = 1.0 - q;
+        -20.0 * self.k * self.inv_h * q * d * d * d
+    }
+
+    #[inline]
+    fn lap(&self, r: Real) -> Real {
+        brookshaw_lap(self.dw_dr(r), r, self.h)
+    }
+}

@@ -1,0 +1,318 @@
+//! Simulation parameters, validated once before a simulation is built.
+
+use crate::domain::Domain;
+use crate::kernel::KernelKind;
+use crate::math::{Real, Vec3};
+use crate::particles::Layer;
+
+/// How negative pressures from the equation of state are treated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NegativePressure {
+    /// `p = max(p, 0)`: no tensile forces, the usual choice for free-surface flows (particles at
+    /// the surface, which lack neighbours, are not pulled into clumps).
+    #[default]
+    Clamp,
+    /// Keep negative pressures (closed or periodic boxes).
+    Keep,
+}
+
+/// Which two-scale form of the pressure and viscosity sums to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TwoScaleForm {
+    /// `-sum m_j (p_i/rho_i^2 + p_j/rho_j^2) gradW_ij` and `(mu/rho_i) sum V_j (v_j - v_i)
+    /// lapW_ij` with symmetrised kernels: every pair force is antisymmetric, so momentum is
+    /// conserved to round-off for any masses. Equals eq 14 when `m_i = m_j`.
+    #[default]
+    Conservative,
+    /// Eqs 14 and 15 as printed, with the pair means `(m_i+m_j)/2` and `(V_i+V_j)/2`. The pair
+    /// forces are antisymmetric only when the masses (volumes) of the two particles are equal.
+    Paper,
+}
+
+/// Time-step control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeStepping {
+    /// A fixed step (s); the paper uses 0.001 s. Every step checks it against the CFL bound.
+    Fixed(Real),
+    /// Adaptive: the smallest of the CFL, body-force and viscous limits, at most `max_dt`.
+    Adaptive {
+        /// CFL number `lambda` in `dt <= lambda s / (c0 + |v|max)`, `s` the smallest spacing.
+        cfl: Real,
+        /// Upper bound on the step (s).
+        max_dt: Real,
+    },
+}
+
+/// The material of the fluid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidParams {
+    /// Rest density `rho0` (kg/m^3).
+    pub rest_density: Real,
+    /// Numerical speed of sound `c0` (m/s); the Tait stiffness is `B = rho0 c0^2 / 7` (eq 13).
+    pub speed_of_sound: Real,
+    /// Dynamic viscosity `mu` (Pa s) of eq 15.
+    pub viscosity: Real,
+    /// Monaghan (1992) artificial viscosity `alpha` (0 = off). Damps the acoustic noise of
+    /// weakly compressible SPH; typical 0.01-0.1.
+    pub artificial_viscosity: Real,
+    /// Treatment of negative pressure.
+    pub negative_pressure: NegativePressure,
+}
+
+impl FluidParams {
+    /// Water-like defaults: rho0 = 1000, c0 = 20 m/s, mu = 0, alpha = 0.02, clamped pressure.
+    pub fn water() -> Self {
+        Self {
+            rest_density: 1000.0,
+            speed_of_sound: 20.0,
+            viscosity: 0.0,
+            artificial_viscosity: 0.02,
+            negative_pressure: NegativePressure::Clamp,
+        }
+    }
+
+    /// Tait stiffness `B = rho0 c0^2 / 7` (Pa).
+    pub fn stiffness(&self) -> Real {
+        self.rest_density * self.speed_of_sound * self.speed_of_sound / 7.0
+    }
+}
+
+/// Every parameter of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimParams {
+    /// The simulation box.
+    pub domain: Domain,
+    /// Smoothing kernel.
+    pub kernel: KernelKind,
+    /// Fluid material.
+    pub fluid: FluidParams,
+    /// Body acceleration (m/s^2).
+    pub gravity: Vec3,
+    /// Lattice spacing of Large particles `s_L` (m); mass `rho0 s_L^3`.
+    pub spacing: Real,
+    /// Support radius over spacing, `h = support_factor * s` (default 2).
+    pub support_factor: Real,
+    /// Children per split `n` (§4.4, default 3): Small particles have mass `m_L / n` and
+    /// support `h_L / cbrt(n)`.
+    pub split_count: u32,
+    /// Time-step control.
+    pub time_stepping: TimeStepping,
+    /// Hard CFL bound: a step with `dt (c0 + |v|max) / s` above it fails (default 1).
+    pub cfl_limit: Real,
+    /// Two-scale form of the force sums.
+    pub form: TwoScaleForm,
+    /// Re-sort the particle store by Morton order every this many steps (0 = never).
+    pub resort_every: u32,
+}
+
+/// An invalid parameter: names the field, the value and what is allowed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {allowed}")]
+pub struct ParamError {
+    /// Path of the field (`fluid.speed_of_sound`).
+    pub field: &'static str,
+    /// The offending value, printed.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+impl ParamError {
+    pub(crate) fn new(
+        field: &'static str,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            field,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+fn positive(field: &'static str, v: Real) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, "must be a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &'static str, v: Real) -> Result<(), ParamError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, "must be a finite number >= 0"))
+    }
+}
+
+impl SimParams {
+    /// Defaults for a box `domain` at spacing `spacing`: water, cubic spline, support 2 s,
+    /// gravity -9.81 z, adaptive steps with CFL 0.4.
+    pub fn new(domain: Domain, spacing: Real) -> Self {
+        Self {
+            domain,
+            kernel: KernelKind::default(),
+            fluid: FluidParams::water(),
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            spacing,
+            support_factor: 2.0,
+            split_count: 3,
+            time_stepping: TimeStepping::Adaptive {
+                cfl: 0.4,
+                max_dt: 1e-2,
+            },
+            cfl_limit: 1.0,
+            form: TwoScaleForm::default(),
+            resort_every: 1,
+        }
+    }
+
+    /// Checks every field and relation.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let d = &self.domain;
+        for k in 0..3 {
+            if !(d.min[k].is_finite() && d.max[k].is_finite() && d.max[k] > d.min[k]) {
+                return Err(ParamError::new(
+                    "domain",
+                    format!("min {:?} max {:?}", d.min.to_array(), d.max.to_array()),
+                    "min and max must be finite with max > min on every axis",
+                ));
+            }
+        }
+        positive("spacing", self.spacing)?;
+        positive("support_factor", self.support_factor)?;
+        if !(1.0..=5.0).contains(&self.support_factor) {
+            return Err(ParamError::new(
+                "support_factor",
+                self.support_factor,
+                "must be in [1, 5]",
+            ));
+        }
+        if !(2..=64).contains(&self.split_count) {
+            return Err(ParamError::new(
+                "split_count",
+                self.split_count,
+                "must be an integer in [2, 64]",
+            ));
+        }
+        positive("fluid.rest_density", self.fluid.rest_density)?;
+        positive("fluid.speed_of_sound", self.fluid.speed_of_sound)?;
+        non_negative("fluid.viscosity", self.fluid.viscosity)?;
+        non_negative(
+            "fluid.artificial_viscosity",
+            self.fluid.artificial_viscosity,
+        )?;
+        if !self.gravity.is_finite() {
+            return Err(ParamError::new(
+                "gravity",
+                format!("{:?}", self.gravity.to_array()),
+                "must be finite",
+            ));
+        }
+        match self.time_stepping {
+            TimeStepping::Fixed(dt) => positive("time.dt", dt)?,
+            TimeStepping::Adaptive { cfl, max_dt } => {
+                positive("time.cfl", cfl)?;
+                if cfl > self.cfl_limit {
+                    return Err(ParamError::new(
+                        "time.cfl",
+                        cfl,
+                        format!("must not exceed the CFL limit {}", self.cfl_limit),
+                    ));
+                }
+                positive("time.max_dt", max_dt)?;
+            }
+        }
+        positive("time.cfl_limit", self.cfl_limit)?;
+        Ok(())
+    }
+
+    /// Per-layer constants.
+    pub fn layers(&self) -> LayerParams {
+        let c = (self.split_count as Real).cbrt();
+        let m = self.fluid.rest_density * self.spacing.powi(3);
+        let h = self.support_factor * self.spacing;
+        LayerParams {
+            spacing: [self.spacing, self.spacing / c],
+            support: [h, h / c],
+            mass: [m, m / self.split_count as Real],
+        }
+    }
+
+    /// The largest stable step by the CFL, body-force and viscous conditions, for the largest
+    /// speed `vmax` and acceleration `amax` (Monaghan 1992; Morris et al. 1997).
+    pub fn stable_dt(&self, cfl: Real, min_spacing: Real, vmax: Real, amax: Real) -> Real {
+        let mut dt = cfl * min_spacing / (self.fluid.speed_of_sound + vmax);
+        if amax > 0.0 {
+            dt = dt.min(0.25 * (min_spacing / amax).sqrt());
+        }
+        if self.fluid.viscosity > 0.0 {
+            dt = dt.min(
+                0.125 * min_spacing * min_spacing * self.fluid.rest_density / self.fluid.viscosity,
+            );
+        }
+        dt
+    }
+}
+
+/// Constants of the two layers, computed once from [`SimParams`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerParams {
+    /// Lattice spacing per layer (m).
+    pub spacing: [Real; 2],
+    /// Kernel support radius per layer (m).
+    pub support: [Real; 2],
+    /// Nominal particle mass per layer (kg).
+    pub mass: [Real; 2],
+}
+
+impl LayerParams {
+    /// Support radius of `layer`.
+    #[inline]
+    pub fn support_of(&self, layer: Layer) -> Real {
+        self.support[layer.index()]
+    }
+
+    /// The largest support radius.
+    pub fn max_support(&self) -> Real {
+        self.support[0].max(self.support[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> SimParams {
+        SimParams::new(Domain::new(Vec3::ZERO, Vec3::ONE), 0.01)
+    }
+
+    #[test]
+    fn defaults_validate() {
+        base().validate().unwrap();
+    }
+
+    #[test]
+    fn errors_name_field_and_value() {
+        let mut p = base();
+        p.fluid.speed_of_sound = -3.0;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "fluid.speed_of_sound");
+        assert!(e.to_string().contains("-3"), "{e}");
+        let mut p = base();
+        p.spacing = Real::NAN;
+        assert_eq!(p.validate().unwrap_err().field, "spacing");
+        let mut p = base();
+        p.split_count = 1;
+        assert_eq!(p.validate().unwrap_err().field, "split_count");
+    }
+
+    #[test]
+    fn layer_constants_follow_section_4_4() {
+        let l = base().layers();
+        assert!((l.mass[0] / l.mass[1] - 3.0).abs() < 1e-12);
+        assert!((l.support[0].powi(3) / l.support[1].powi(3) - 3.0).abs() < 1e-12);
+    }
+}

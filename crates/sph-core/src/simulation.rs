@@ -1,0 +1,486 @@
+//! The solver: owns the particles, the boundary, the neighbour search and the pipeline of
+//! Algorithm 2, and advances them one step at a time.
+
+use crate::boundary::Boundary;
+use crate::density::density_and_pressure;
+use crate::eos::Tait;
+use crate::error::StepError;
+use crate::force::{internal_forces, max_acceleration};
+use crate::grid::{NeighborGrid, NeighborLists};
+use crate::kernel::Kernel;
+use crate::math::{Real, Vec3};
+use crate::params::{LayerParams, SimParams, TimeStepping};
+use crate::particles::{ParticleId, Particles};
+use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
+use crate::reduce;
+use crate::timing::PassTimings;
+use crate::with_kernel;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Names of the built-in passes, as they appear in [`PassTimings`].
+pub mod pass_names {
+    /// Grid update, Morton re-sort and neighbour lists.
+    pub const NEIGHBOR_SEARCH: &str = "neighbour search";
+    /// Density (eq 4) and pressure (eq 13).
+    pub const DENSITY: &str = "density + pressure";
+    /// Pressure, viscosity and gravity (eqs 14, 15).
+    pub const FORCES: &str = "pressure + viscosity";
+    /// Velocity update, advection, domain check.
+    pub const INTEGRATE: &str = "integration";
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// Number of the step just taken (1 for the first).
+    pub step: u64,
+    /// Simulated time after the step (s).
+    pub time: Real,
+    /// The step size used (s).
+    pub dt: Real,
+    /// Particles removed because they left the domain.
+    pub removed: usize,
+    /// Largest speed after the step (m/s).
+    pub max_speed: Real,
+    /// Mean of `|rho - rho0| / rho0` over the particles, from this step's density pass.
+    pub mean_density_error: Real,
+    /// Largest `rho / rho0 - 1` (compression).
+    pub max_compression: Real,
+    /// Particles per layer `[large, small]` after the step.
+    pub per_layer: [usize; 2],
+    /// Splits and merges of this step.
+    pub refinement: PassOutcome,
+}
+
+/// A two-scale WCSPH simulation. Build it with [`crate::SimulationBuilder`].
+pub struct Simulation {
+    pub(crate) params: SimParams,
+    pub(crate) layers: LayerParams,
+    pub(crate) particles: Particles,
+    pub(crate) boundary: Boundary,
+    grid: NeighborGrid,
+    boundary_grid: NeighborGrid,
+    neighbors: NeighborLists,
+    boundary_neighbors: NeighborLists,
+    forces: Vec<Box<dyn Force>>,
+    passes: Vec<Box<dyn Pass>>,
+    timings: PassTimings,
+    time: Real,
+    step: u64,
+    last_max_accel: Real,
+    removed_total: usize,
+}
+
+impl Simulation {
+    pub(crate) fn from_parts(
+        params: SimParams,
+        particles: Particles,
+        boundary: Boundary,
+    ) -> Result<Self, crate::BuildError> {
+        let layers = params.layers();
+        let grid = NeighborGrid::new(params.domain, layers.max_support())?;
+        let mut boundary_grid = grid.clone();
+        boundary_grid.update(&boundary.x);
+        Ok(Self {
+            params,
+            layers,
+            particles,
+            boundary,
+            grid,
+            boundary_grid,
+            neighbors: NeighborLists::default(),
+            boundary_neighbors: NeighborLists::default(),
+            forces: Vec::new(),
+            passes: Vec::new(),
+            timings: PassTimings::default(),
+            time: 0.0,
+            step: 0,
+            last_max_accel: 0.0,
+            removed_total: 0,
+        })
+    }
+
+    /// Adds a force (e.g. surface tension). Forces run in the order added.
+    pub fn add_force(&mut self, f: Box<dyn Force>) {
+        self.forces.push(f);
+    }
+
+    /// Adds a pass; passes of one stage run in the order added.
+    pub fn add_pass(&mut self, p: Box<dyn Pass>) {
+        self.passes.push(p);
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &SimParams {
+        &self.params
+    }
+
+    /// Layer constants.
+    pub fn layers(&self) -> &LayerParams {
+        &self.layers
+    }
+
+    /// The particles (positions, velocities, density, pressure, layer, id, extra columns).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Mutable access to the particles, for embedding apps that edit state between steps.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    /// Boundary particles.
+    pub fn boundary(&self) -> &Boundary {
+        &self.boundary
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> Real {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Particles removed so far because they left the domain.
+    pub fn removed_total(&self) -> usize {
+        self.removed_total
+    }
+
+    /// Per-pass timings since the start (or the last [`Simulation::reset_timings`]).
+    pub fn timings(&self) -> &PassTimings {
+        &self.timings
+    }
+
+    /// Clears the timings.
+    pub fn reset_timings(&mut self) {
+        self.timings.clear();
+    }
+
+    /// The neighbour lists of the last step.
+    pub fn neighbor_lists(&self) -> &NeighborLists {
+        &self.neighbors
+    }
+
+    /// Names of the passes and forces that are built, in pipeline order.
+    pub fn pipeline(&self) -> Vec<&'static str> {
+        let mut v = vec![pass_names::NEIGHBOR_SEARCH];
+        v.extend(
+            self.passes
+                .iter()
+                .filter(|p| p.stage() == Stage::BeforeDensity)
+                .map(|p| p.name()),
+        );
+        v.push(pass_names::DENSITY);
+        v.push(pass_names::FORCES);
+        v.extend(self.forces.iter().map(|f| f.name()));
+        v.extend(
+            self.passes
+                .iter()
+                .filter(|p| p.stage() == Stage::AfterVelocity)
+                .map(|p| p.name()),
+        );
+        v.push(pass_names::INTEGRATE);
+        v
+    }
+
+    /// Bytes held by particles, boundary, grid and neighbour lists.
+    pub fn memory_bytes(&self) -> usize {
+        self.particles.memory_bytes()
+            + self.boundary.memory_bytes()
+            + self.grid.memory_bytes()
+            + self.boundary_grid.memory_bytes()
+            + self.neighbors.memory_bytes()
+            + self.boundary_neighbors.memory_bytes()
+    }
+
+    /// The smallest spacing among the particles present (for the CFL conditions).
+    fn min_spacing(&self) -> Real {
+        if self.particles.count_per_layer()[1] > 0 {
+            self.layers.spacing[1]
+        } else {
+            self.layers.spacing[0]
+        }
+    }
+
+    /// Largest speed and the particle that has it (first in store order on ties).
+    fn fastest(&self) -> (Real, Option<ParticleId>) {
+        let v = &self.particles.v;
+        let best = (0..v.len())
+            .into_par_iter()
+            .map(|i| (v[i].length_squared(), i))
+            .reduce(
+                || (-1.0, usize::MAX),
+                |a, b| {
+                    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
+        if best.1 == usize::MAX {
+            (0.0, None)
+        } else {
+            (best.0.sqrt(), Some(self.particles.id[best.1]))
+        }
+    }
+
+    /// The step size for the next step, or a CFL violation for a fixed step.
+    fn next_dt(&self) -> Result<Real, StepError> {
+        let (vmax, fastest) = self.fastest();
+        let s = self.min_spacing();
+        let c0 = self.params.fluid.speed_of_sound;
+        if vmax > c0 {
+            return Err(StepError::SupersonicParticle {
+                id: fastest.unwrap_or(ParticleId(0)),
+                speed: vmax,
+                c0,
+                step: self.step + 1,
+                time: self.time,
+            });
+        }
+        match self.params.time_stepping {
+            TimeStepping::Fixed(dt) => {
+                let cfl = dt * (c0 + vmax) / s;
+                if cfl > self.params.cfl_limit {
+                    return Err(StepError::CflViolation {
+                        dt,
+                        cfl,
+                        limit: self.params.cfl_limit,
+                        id: fastest.unwrap_or(ParticleId(0)),
+                        speed: vmax,
+                        step: self.step + 1,
+                        time: self.time,
+                    });
+                }
+                Ok(dt)
+            }
+            TimeStepping::Adaptive { cfl, max_dt } => Ok(self
+                .params
+                .stable_dt(cfl, s, vmax, self.last_max_accel)
+                .min(max_dt)),
+        }
+    }
+
+    fn check_finite(&self, quantity: &'static str, values: &[Vec3]) -> Result<(), StepError> {
+        match values.par_iter().position_first(|a| !a.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(StepError::NonFinite {
+                quantity,
+                id: self.particles.id[i],
+                step: self.step + 1,
+                time: self.time,
+            }),
+        }
+    }
+
+    fn neighbor_search(&mut self) {
+        let t = Instant::now();
+        self.grid.update(&self.particles.x);
+        let every = self.params.resort_every as u64;
+        if every > 0 && self.step.is_multiple_of(every) {
+            self.particles.permute(self.grid.order());
+            self.grid.points_reordered();
+        }
+        let support = self.layers.support;
+        let layer = &self.particles.layer;
+        let x = &self.particles.x;
+        self.neighbors = NeighborLists::build(
+            &self.grid,
+            x,
+            |i| support[layer[i].index()],
+            x,
+            |j| support[layer[j].index()],
+            true,
+        );
+        // Boundary radius 0: a pair is listed when it is within the fluid particle's support.
+        // With no boundary particles this gives one empty list per fluid particle.
+        self.boundary_neighbors = NeighborLists::build(
+            &self.boundary_grid,
+            x,
+            |i| support[layer[i].index()],
+            &self.boundary.x,
+            |_| 0.0,
+            false,
+        );
+        self.timings
+            .record(pass_names::NEIGHBOR_SEARCH, t.elapsed());
+    }
+
+    fn run_passes(&mut self, stage: Stage, dt: Real) -> Result<PassOutcome, StepError> {
+        let mut outcome = PassOutcome::default();
+        let mut lists_valid = true;
+        let n0 = self.particles.len();
+        for pass in self.passes.iter_mut().filter(|p| p.stage() == stage) {
+            if !pass.should_run(self.step) {
+                continue;
+            }
+            let ctx = StepContext {
+                params: &self.params,
+                layers: &self.layers,
+                neighbors: lists_valid.then_some(&self.neighbors),
+                boundary: &self.boundary,
+                boundary_neighbors: lists_valid.then_some(&self.boundary_neighbors),
+                dt,
+                step: self.step,
+                time: self.time,
+            };
+            let t = Instant::now();
+            let o = pass.run(&ctx, &mut self.particles)?;
+            self.timings.record(pass.name(), t.elapsed());
+            outcome.splits += o.splits;
+            outcome.merges += o.merges;
+            lists_valid &= self.particles.len() == n0 && o.splits == 0 && o.merges == 0;
+        }
+        Ok(outcome)
+    }
+
+    /// Advances one step of Algorithm 2. On error the state is the partially advanced one and
+    /// must not be written out as a valid frame.
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let dt = self.next_dt()?;
+        self.neighbor_search();
+        let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
+
+        // Density and pressure (eqs 4, 13).
+        let t = Instant::now();
+        let eos = Tait::new(&self.params.fluid);
+        let layers = self.layers;
+        let kernel = self.params.kernel;
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            density_and_pressure(&k, &self.params.domain, self.params.fluid.rest_density, &eos,
+                &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+        });
+        self.timings.record(pass_names::DENSITY, t.elapsed());
+        if let Some(i) = self
+            .particles
+            .density
+            .par_iter()
+            .position_first(|r| !r.is_finite())
+        {
+            return Err(StepError::NonFinite {
+                quantity: "density",
+                id: self.particles.id[i],
+                step: self.step + 1,
+                time: self.time,
+            });
+        }
+
+        // Forces (eqs 14, 15, gravity), then the configured extra forces.
+        let t = Instant::now();
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            internal_forces(&k, &self.params, &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+        });
+        self.timings.record(pass_names::FORCES, t.elapsed());
+        if !self.forces.is_empty() {
+            let mut acc = std::mem::take(&mut self.particles.a);
+            let ctx = StepContext {
+                params: &self.params,
+                layers: &self.layers,
+                neighbors: Some(&self.neighbors),
+                boundary: &self.boundary,
+                boundary_neighbors: Some(&self.boundary_neighbors),
+                dt,
+                step: self.step,
+                time: self.time,
+            };
+            for f in &mut self.forces {
+                let t = Instant::now();
+                f.apply(&ctx, &mut self.particles, &mut acc);
+                self.timings.record(f.name(), t.elapsed());
+            }
+            self.particles.a = acc;
+        }
+        self.check_finite("acceleration", &self.particles.a)?;
+        self.last_max_accel = max_acceleration(&self.particles.a);
+
+        // Velocity (symplectic Euler, first half).
+        let t = Instant::now();
+        {
+            let p = &mut self.particles;
+            p.v.par_iter_mut()
+                .zip(p.a.par_iter())
+                .for_each(|(v, a)| *v += *a * dt);
+        }
+        let mut integrate = t.elapsed();
+
+        let after = self.run_passes(Stage::AfterVelocity, dt)?;
+        refinement.splits += after.splits;
+        refinement.merges += after.merges;
+
+        // Advection and the domain check.
+        let t = Instant::now();
+        let domain = self.params.domain;
+        {
+            let p = &mut self.particles;
+            p.x.par_iter_mut()
+                .zip(p.v.par_iter())
+                .for_each(|(x, v)| *x = domain.wrap(*x + *v * dt));
+        }
+        self.check_finite("velocity", &self.particles.v)?;
+        self.check_finite("position", &self.particles.x)?;
+        let keep: Vec<bool> = self
+            .particles
+            .x
+            .par_iter()
+            .map(|x| domain.contains(*x))
+            .collect();
+        let removed = keep.iter().filter(|k| !**k).count();
+        if removed > 0 {
+            self.particles.retain(&keep);
+            self.removed_total += removed;
+        }
+        integrate += t.elapsed();
+        self.timings.record(pass_names::INTEGRATE, integrate);
+
+        self.time += dt;
+        self.step += 1;
+        let rho0 = self.params.fluid.rest_density;
+        let n = self.particles.len();
+        let rho = &self.particles.density;
+        let mean_density_error = if n == 0 {
+            0.0
+        } else {
+            reduce::sum(rho, |r| (r / rho0 - 1.0).abs()) / n as Real
+        };
+        let max_compression = reduce::max_idx(n, |i| rho[i] / rho0 - 1.0);
+        Ok(StepReport {
+            step: self.step,
+            time: self.time,
+            dt,
+            removed,
+            max_speed: self.fastest().0,
+            mean_density_error,
+            max_compression,
+            per_layer: self.particles.count_per_layer(),
+            refinement,
+        })
+    }
+
+    /// Steps until the simulated time reaches `t_end` (s); returns the last report.
+    pub fn run_until(&mut self, t_end: Real) -> Result<Option<StepReport>, StepError> {
+        let mut last = None;
+        while self.time < t_end - 1e-12 {
+            last = Some(self.step()?);
+        }
+        Ok(last)
+    }
+}
+
+#[allow(dead_code)]
+fn assert_send() {
+    fn is_send<T: Send>() {}
+    is_send::<Simulation>();
+}
+
+/// Kernel instances of both layers, for passes outside this crate that evaluate kernels.
+pub fn layer_kernels<K: Kernel>(layers: &LayerParams) -> [K; 2] {
+    [K::new(layers.support[0]), K::new(layers.support[1])]
+}
