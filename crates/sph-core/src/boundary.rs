@@ -1,16 +1,16 @@
 //! Solid walls as boundary particles (Akinci, Ihmsen, Akinci, Solenthaler, Teschner 2012,
 //! "Versatile rigid-fluid coupling for incompressible SPH", ACM TOG 31(4), eqs 4-5, 10).
 //!
-//! Each boundary particle `b` carries a volume `V_b = 1 / sum_k W(x_b - x_k)` over its boundary
-//! neighbours, so an irregular or multi-layer wall contributes `rho0 V_b W` to fluid density
-//! without over-counting (eq 4/5 of Akinci et al.). The pressure force on a fluid particle uses
+//! Each boundary particle `b` carries a volume `V_b` and contributes `rho0 V_b W` to fluid
+//! density (eq 4/5 of Akinci et al.); see [`Boundary::set_lattice_volumes`] for how `V_b` is
+//! chosen for lattice-sampled walls. The pressure force on a fluid particle uses
 //! pressure mirroring (`p_b = p_i`, `rho_b = rho_i`) in the symmetric form of eq 14.
 
 use crate::domain::Domain;
-use crate::grid::{NeighborGrid, NeighborLists};
+use crate::grid::NeighborLists;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
-use crate::with_kernel;
+use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Static boundary particles.
@@ -18,8 +18,10 @@ use rayon::prelude::*;
 pub struct Boundary {
     /// Positions (m).
     pub x: Vec<Vec3>,
-    /// Akinci volumes `V_b` (m^3).
+    /// Volumes `V_b` (m^3).
     pub volume: Vec<Real>,
+    /// Extrapolated wall pressure (Pa), [`crate::params::BoundaryModel::Adami2012`] only.
+    pub pressure: Vec<Real>,
 }
 
 impl Boundary {
@@ -33,32 +35,56 @@ impl Boundary {
         self.x.is_empty()
     }
 
-    /// Computes the Akinci volumes with the given kernel and support.
-    pub fn compute_volumes(
+    /// Sets every volume to that of a lattice particle, `1 / sum_j W` over a lattice of
+    /// `spacing` (see [`crate::kernel::lattice_sum`]). Walls here are sampled on a lattice at
+    /// least one support thick, so every boundary particle a fluid particle sees has a full
+    /// lattice neighbourhood in the wall's interior; Akinci's `1 / sum_k W_bk` over boundary
+    /// neighbours alone would over-count the face layer (measured: 1.17 s^3 for a 2-layer
+    /// wall, which compressed the first fluid row by several per cent).
+    pub fn set_lattice_volumes(
         &mut self,
         kernel: crate::kernel::KernelKind,
+        spacing: Real,
         support: Real,
-        domain: Domain,
     ) {
-        if self.x.is_empty() {
-            return;
-        }
-        let mut grid =
-            NeighborGrid::new(domain, support).expect("boundary grid fits the domain grid");
-        grid.update(&self.x);
-        let lists = NeighborLists::build(&grid, &self.x, |_| support, &self.x, |_| support, true);
+        let v = 1.0 / kernel.lattice_sum(spacing, support);
+        self.volume = vec![v; self.x.len()];
+        self.pressure = vec![0.0; self.x.len()];
+    }
+
+    /// Adami et al. 2012 eq 27 for a wall at rest: `p_w = (sum_f p_f W_wf + g . sum_f rho_f
+    /// (x_w - x_f) W_wf) / sum_f W_wf`, 0 for a wall particle with no fluid neighbour.
+    /// Negative values are clamped when the fluid clamps them.
+    pub(crate) fn extrapolate_pressure<K: Kernel>(
+        &mut self,
+        k: &[K; 2],
+        domain: &Domain,
+        gravity: Vec3,
+        clamp: bool,
+        wall_to_fluid: &NeighborLists,
+        fluid: &Particles,
+    ) {
         let x = &self.x;
-        self.volume = with_kernel!(kernel, K => {
-            let k = K::new(support);
-            (0..x.len())
-                .into_par_iter()
-                .map(|b| {
-                    let s: Real = k.w_zero()
-                        + lists.of(b).iter().map(|&j| k.w(domain.separation(x[b], x[j as usize]).length())).sum::<Real>();
-                    1.0 / s
-                })
-                .collect()
-        });
+        self.pressure
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, pb)| {
+                let (mut sp, mut sw, mut sh) = (0.0, 0.0, Vec3::ZERO);
+                for &f in wall_to_fluid.of(b) {
+                    let f = f as usize;
+                    let r_wf = domain.separation(x[b], fluid.x[f]);
+                    let w = k[fluid.layer[f].index()].w(r_wf.length());
+                    sp += fluid.pressure[f] * w;
+                    sh += r_wf * (fluid.density[f] * w);
+                    sw += w;
+                }
+                let p = if sw > 0.0 {
+                    (sp + gravity.dot(sh)) / sw
+                } else {
+                    0.0
+                };
+                *pb = if clamp { p.max(0.0) } else { p };
+            });
     }
 
     /// Bytes held.

@@ -308,7 +308,7 @@ impl SimulationBuilder {
             }
             boundary.x.extend(pts);
         }
-        boundary.compute_volumes(self.params.kernel, self.params.support_factor * sb, d);
+        boundary.set_lattice_volumes(self.params.kernel, sb, self.params.support_factor * sb);
         Simulation::from_parts(self.params, particles, boundary)
     }
 }

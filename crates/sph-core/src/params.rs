@@ -29,6 +29,21 @@ pub enum TwoScaleForm {
     Paper,
 }
 
+/// How boundary particles exert pressure on the fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BoundaryModel {
+    /// Adami, Hu & Adams 2012 (J. Comput. Phys. 231:7057, eq 27): each wall particle gets the
+    /// pressure extrapolated from its fluid neighbours plus the hydrostatic term
+    /// `g . (x_w - x_f) rho_f`, and takes part in the symmetric pressure force (eq 14). Gives
+    /// the hydrostatic profile at the wall; the reference of the pysph tank case.
+    #[default]
+    Adami2012,
+    /// Akinci et al. 2012 (ACM TOG 31(4), eq 10): `-rho0 V_b p_i/rho_i^2 gradW`. Energy-
+    /// consistent with the wall term in the density, but the fluid must compress near the wall
+    /// to carry its weight, so wall pressures run high.
+    Akinci2012,
+}
+
 /// Time-step control.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TimeStepping {
@@ -88,7 +103,8 @@ pub struct SimParams {
     pub fluid: FluidParams,
     /// Body acceleration (m/s^2).
     pub gravity: Vec3,
-    /// Lattice spacing of Large particles `s_L` (m); mass `rho0 s_L^3`.
+    /// Lattice spacing of Large particles `s_L` (m); the mass is `rho0 / sum_j W` over that
+    /// lattice (about `rho0 s_L^3`, see [`crate::kernel::lattice_sum`]).
     pub spacing: Real,
     /// Support radius over spacing, `h = support_factor * s` (default 2).
     pub support_factor: Real,
@@ -101,6 +117,8 @@ pub struct SimParams {
     pub cfl_limit: Real,
     /// Two-scale form of the force sums.
     pub form: TwoScaleForm,
+    /// Wall pressure model.
+    pub boundary_model: BoundaryModel,
     /// Re-sort the particle store by Morton order every this many steps (0 = never).
     pub resort_every: u32,
 }
@@ -165,6 +183,7 @@ impl SimParams {
             },
             cfl_limit: 1.0,
             form: TwoScaleForm::default(),
+            boundary_model: BoundaryModel::default(),
             resort_every: 1,
         }
     }
@@ -232,8 +251,9 @@ impl SimParams {
     /// Per-layer constants.
     pub fn layers(&self) -> LayerParams {
         let c = (self.split_count as Real).cbrt();
-        let m = self.fluid.rest_density * self.spacing.powi(3);
         let h = self.support_factor * self.spacing;
+        // The same lattice sum holds for both layers: h / s is the same.
+        let m = self.fluid.rest_density / self.kernel.lattice_sum(self.spacing, h);
         LayerParams {
             spacing: [self.spacing, self.spacing / c],
             support: [h, h / c],

@@ -9,7 +9,7 @@ use crate::force::{internal_forces, max_acceleration};
 use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
-use crate::params::{LayerParams, SimParams, TimeStepping};
+use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
 use crate::particles::{ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
@@ -24,6 +24,8 @@ pub mod pass_names {
     pub const NEIGHBOR_SEARCH: &str = "neighbour search";
     /// Density (eq 4) and pressure (eq 13).
     pub const DENSITY: &str = "density + pressure";
+    /// Wall pressure extrapolation (Adami et al. 2012).
+    pub const WALL_PRESSURE: &str = "wall pressure";
     /// Pressure, viscosity and gravity (eqs 14, 15).
     pub const FORCES: &str = "pressure + viscosity";
     /// Velocity update, advection, domain check.
@@ -63,6 +65,8 @@ pub struct Simulation {
     boundary_grid: NeighborGrid,
     neighbors: NeighborLists,
     boundary_neighbors: NeighborLists,
+    /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
+    wall_to_fluid: NeighborLists,
     forces: Vec<Box<dyn Force>>,
     passes: Vec<Box<dyn Pass>>,
     timings: PassTimings,
@@ -91,6 +95,7 @@ impl Simulation {
             boundary_grid,
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
+            wall_to_fluid: NeighborLists::default(),
             forces: Vec::new(),
             passes: Vec::new(),
             timings: PassTimings::default(),
@@ -176,6 +181,9 @@ impl Simulation {
                 .map(|p| p.name()),
         );
         v.push(pass_names::DENSITY);
+        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            v.push(pass_names::WALL_PRESSURE);
+        }
         v.push(pass_names::FORCES);
         v.extend(self.forces.iter().map(|f| f.name()));
         v.extend(
@@ -196,6 +204,7 @@ impl Simulation {
             + self.boundary_grid.memory_bytes()
             + self.neighbors.memory_bytes()
             + self.boundary_neighbors.memory_bytes()
+            + self.wall_to_fluid.memory_bytes()
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).
@@ -308,6 +317,16 @@ impl Simulation {
             |_| 0.0,
             false,
         );
+        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            self.wall_to_fluid = NeighborLists::build(
+                &self.grid,
+                &self.boundary.x,
+                |_| 0.0,
+                x,
+                |j| support[layer[j].index()],
+                false,
+            );
+        }
         self.timings
             .record(pass_names::NEIGHBOR_SEARCH, t.elapsed());
     }
@@ -358,6 +377,15 @@ impl Simulation {
                 &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
+        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            let t = Instant::now();
+            let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
+            with_kernel!(kernel, K => {
+                let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity, clamp, &self.wall_to_fluid, &self.particles);
+            });
+            self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
+        }
         if let Some(i) = self
             .particles
             .density

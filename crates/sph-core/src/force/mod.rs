@@ -9,7 +9,7 @@ use crate::domain::Domain;
 use crate::grid::NeighborLists;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
-use crate::params::{SimParams, TwoScaleForm};
+use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
 use crate::particles::Particles;
 use rayon::prelude::*;
 
@@ -24,6 +24,8 @@ pub(crate) fn internal_forces<K: Kernel>(
 ) {
     let domain: &Domain = &params.domain;
     let paper = params.form == TwoScaleForm::Paper;
+    let adami = params.boundary_model == BoundaryModel::Adami2012;
+    let inv_rho0_2 = 1.0 / (params.fluid.rest_density * params.fluid.rest_density);
     let f = &params.fluid;
     let (mu, alpha, c0, rho0, g) = (
         f.viscosity,
@@ -84,8 +86,16 @@ pub(crate) fn internal_forces<K: Kernel>(
             }
             let grad = ki.grad(xib, r);
             let psi = rho0 * boundary.volume[b];
-            // Pressure mirroring: p_b / rho_b^2 = p_i / rho_i^2.
-            acc_p += pressure::pair(psi, pi, pi, grad);
+            // Adami: eq 14 with the extrapolated wall pressure (wall density rho0).
+            // Akinci eq 10: `-Psi_b p_i/rho_i^2 gradW`, the gradient of the internal energy with
+            // the wall term in the density. (Pressure mirroring, `p_b = p_i` in eq 14, is
+            // neither: it grew round-off into a blow-up in a closed box, measured.)
+            let pb = if adami {
+                boundary.pressure[b] * inv_rho0_2
+            } else {
+                0.0
+            };
+            acc_p += pressure::pair(psi, pi, pb, grad);
             if alpha > 0.0 {
                 acc_p +=
                     viscosity::monaghan_pair(alpha, c0, 0.5 * hi, psi, rho_i, vi, xib, r, grad);

@@ -59,6 +59,26 @@ pub(crate) fn brookshaw_lap(dw_dr: Real, r: Real, h: Real) -> Real {
     -2.0 * dw_dr * r / (r * r + 0.01 * h * h)
 }
 
+/// `sum_j W(|x_j|)` over a cubic lattice of `spacing` centred on a lattice point, itself
+/// included: the density a full lattice of unit mass gives. Masses and boundary volumes are
+/// set from it, so that a fluid at rest on its initial lattice has exactly the rest density
+/// (the plain `rho0 s^3` is off by the kernel's discretisation error, about 1 % for the cubic
+/// spline at `h = 2 s`, which at `c0 = 10 sqrt(gH)` is a pressure offset of the order of the
+/// whole hydrostatic pressure).
+pub fn lattice_sum<K: Kernel>(k: &K, spacing: Real) -> Real {
+    let n = (k.support() / spacing).ceil() as i64;
+    let mut sum = 0.0;
+    for i in -n..=n {
+        for j in -n..=n {
+            for l in -n..=n {
+                let r = spacing * ((i * i + j * j + l * l) as Real).sqrt();
+                sum += k.w(r);
+            }
+        }
+    }
+    sum
+}
+
 /// Which kernel a scene uses, by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum KernelKind {
@@ -87,6 +107,11 @@ impl KernelKind {
             KernelKind::CubicSpline => "cubic_spline",
             KernelKind::WendlandC2 => "wendland_c2",
         }
+    }
+
+    /// [`lattice_sum`] for this kernel with support `support`.
+    pub fn lattice_sum(self, spacing: Real, support: Real) -> Real {
+        crate::with_kernel!(self, K => lattice_sum(&K::new(support), spacing))
     }
 
     /// Parses a scene-file name.
