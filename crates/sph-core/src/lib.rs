@@ -58,6 +58,7 @@ pub mod params;
 pub mod particles;
 pub mod pass;
 pub mod reduce;
+pub mod refine;
 pub mod rng;
 pub mod simulation;
 pub mod timing;

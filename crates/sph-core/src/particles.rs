@@ -177,6 +177,14 @@ impl Particles {
         &mut self.extra[c.0].data
     }
 
+    /// Copies the extra-column values of particle `from` to particle `to` (a split's children
+    /// and a merged particle inherit their parent's criteria until the next evaluation).
+    pub fn copy_extra_columns(&mut self, from: usize, to: usize) {
+        for c in &mut self.extra {
+            c.data[to] = c.data[from];
+        }
+    }
+
     /// Reorders every column so that new index `k` holds old particle `order[k]`.
     ///
     /// `order` must be a permutation of `0..len()`.

@@ -1,0 +1,479 @@
+//! Split and merge mechanics (paper §4.4, SPEC §3): pure functions that turn one Large
+//! particle into `n` Small ones and a group of Small particles into one Large one, and
+//! [`apply_events`], which applies a batch of them to the store.
+//!
+//! *When* to split or merge is decided elsewhere (the refinement criteria of `sph-wavelet`);
+//! this module only guarantees the bookkeeping:
+//!
+//! - **Mass** is conserved to round-off by every event (masses are per particle, so a merge of
+//!   fewer than `n` particles is conserved too).
+//! - **Linear momentum** is conserved to round-off: children inherit the parent's velocity,
+//!   and a merged particle takes the *mass-weighted* mean velocity (the paper weights by
+//!   volume, which conserves momentum only when all members have the same density).
+//! - **Centre of mass** is conserved by a split (the children's offsets have zero mean) and by
+//!   a merge with [`MergeWeighting::Mass`]; [`MergeWeighting::Volume`] is the paper's
+//!   volume-weighted centre `sum x_j V_j / sum V_j`.
+//!
+//! **Child placement** (the paper places the children "randomly within the radius of the
+//! original large particle"): the children sit on a sphere of radius `radius` around the
+//! parent, at the vertices of a fixed symmetric template (a segment for `n = 2`, an
+//! equilateral triangle for 3, a tetrahedron for 4, an octahedron for 6, a cube for 8, a
+//! golden-spiral set otherwise), turned by a uniformly random rotation (Shoemake 1992) drawn
+//! from a [`SplitMix64`] stream seeded by `(seed, parent id, step)`. Symmetric templates keep
+//! the children apart (no density spike from two children landing on top of each other), their
+//! mean offset is zero (centre of mass exact), and the seed makes the placement reproducible
+//! and independent of the thread count and of the order in which parents are processed.
+
+use crate::domain::Domain;
+use crate::math::{PI, Real, Vec3};
+use crate::particles::{Layer, NewParticle, ParticleId, Particles};
+use crate::rng::SplitMix64;
+use rayon::prelude::*;
+
+/// The state of a particle that takes part in an event.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Member {
+    /// Position (m).
+    pub x: Vec3,
+    /// Velocity (m/s).
+    pub v: Vec3,
+    /// Mass (kg).
+    pub mass: Real,
+    /// Density (kg/m^3); the volume is `mass / density`.
+    pub density: Real,
+    /// Material index.
+    pub material: u16,
+}
+
+impl Member {
+    /// Reads particle `i` of the store.
+    pub fn of(p: &Particles, i: usize) -> Self {
+        Self {
+            x: p.x[i],
+            v: p.v[i],
+            mass: p.mass[i],
+            density: p.density[i],
+            material: p.material[i],
+        }
+    }
+
+    /// Volume `m / rho` (m^3).
+    pub fn volume(&self) -> Real {
+        self.mass / self.density
+    }
+}
+
+/// How a merge places the new particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum MergeWeighting {
+    /// The paper's volume-weighted centre `sum x_j V_j / sum V_j` (§4.4).
+    #[default]
+    Volume,
+    /// The centre of mass `sum x_j m_j / sum m_j`: conserves the centre of mass exactly.
+    Mass,
+}
+
+/// The seed of the placement of the children of `parent` split in step `step`.
+pub fn split_stream(seed: u64, parent: ParticleId, step: u64) -> SplitMix64 {
+    SplitMix64::stream(
+        seed ^ step.wrapping_mul(0xd6e8_feb8_6659_fd93),
+        parent.0 as u64,
+    )
+}
+
+/// Unit template of `n` points with zero mean and the largest norm 1.
+fn template(n: usize) -> Vec<Vec3> {
+    let s3 = 1.0 / (3.0 as Real).sqrt();
+    let mut t: Vec<Vec3> = match n {
+        1 => vec![Vec3::ZERO],
+        2 => vec![Vec3::X, -Vec3::X],
+        3 => (0..3)
+            .map(|k| {
+                let a = 2.0 * PI * k as Real / 3.0;
+                Vec3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect(),
+        4 => vec![
+            Vec3::new(1.0, 1.0, 1.0) * s3,
+            Vec3::new(1.0, -1.0, -1.0) * s3,
+            Vec3::new(-1.0, 1.0, -1.0) * s3,
+            Vec3::new(-1.0, -1.0, 1.0) * s3,
+        ],
+        6 => vec![Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z],
+        8 => (0..8)
+            .map(|k| {
+                let c = |b: usize| if k >> b & 1 == 0 { -1.0 } else { 1.0 };
+                Vec3::new(c(0), c(1), c(2)) * s3
+            })
+            .collect(),
+        _ => {
+            // Golden-spiral (Fibonacci) points on the unit sphere.
+            let golden = PI * (3.0 - (5.0 as Real).sqrt());
+            (0..n)
+                .map(|k| {
+                    let z = 1.0 - 2.0 * (k as Real + 0.5) / n as Real;
+                    let r = (1.0 - z * z).sqrt();
+                    let a = golden * k as Real;
+                    Vec3::new(r * a.cos(), r * a.sin(), z)
+                })
+                .collect()
+        }
+    };
+    centre_and_bound(&mut t, 1.0);
+    t
+}
+
+/// Subtracts the mean and scales down so that no point is farther than `radius`.
+fn centre_and_bound(pts: &mut [Vec3], radius: Real) {
+    let mean = pts.iter().copied().sum::<Vec3>() / pts.len() as Real;
+    let mut far: Real = 0.0;
+    for p in pts.iter_mut() {
+        *p -= mean;
+        far = far.max(p.length());
+    }
+    if far > radius {
+        let s = radius / far;
+        for p in pts.iter_mut() {
+            *p *= s;
+        }
+    }
+}
+
+/// A uniformly random rotation (Shoemake 1992, "Uniform random rotations").
+fn random_rotation(rng: &mut SplitMix64) -> glam::DQuat {
+    let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let (t2, t3) = (2.0 * PI * u2, 2.0 * PI * u3);
+    glam::DQuat::from_xyzw(a * t2.sin(), a * t2.cos(), b * t3.sin(), b * t3.cos()).normalize()
+}
+
+/// Offsets of `n` children from their parent: on the sphere of radius `radius`, zero mean.
+pub fn child_offsets(n: usize, radius: Real, rng: &mut SplitMix64) -> Vec<Vec3> {
+    let q = random_rotation(rng);
+    let mut pts: Vec<Vec3> = template(n).into_iter().map(|p| q * p * radius).collect();
+    centre_and_bound(&mut pts, radius);
+    pts
+}
+
+/// Splits `parent` into `n` Small children (§4.4): `m_j = m_i / n`, `u_j = u_i`, positions at
+/// [`child_offsets`]. The support `h_j = cbrt(h_i^3 / n)` comes with the Small layer.
+pub fn split(
+    domain: &Domain,
+    parent: &Member,
+    n: usize,
+    radius: Real,
+    rng: &mut SplitMix64,
+) -> Vec<NewParticle> {
+    let m = parent.mass / n as Real;
+    child_offsets(n, radius, rng)
+        .into_iter()
+        .map(|d| NewParticle {
+            x: domain.wrap(parent.x + d),
+            v: parent.v,
+            mass: m,
+            layer: Layer::Small,
+            material: parent.material,
+            density: parent.density,
+        })
+        .collect()
+}
+
+/// Merges a group of particles into one Large particle (§4.4): `m = sum m_j`, mass-weighted
+/// velocity (so momentum is exact), position by `weighting`, density `sum m_j / sum V_j`.
+/// Positions are averaged through minimum-image separations from the first member, so a
+/// group that straddles a periodic face merges correctly. The material is the first member's.
+///
+/// # Panics
+/// If `members` is empty.
+pub fn merge(domain: &Domain, members: &[Member], weighting: MergeWeighting) -> NewParticle {
+    let first = members.first().expect("a merge group is never empty");
+    let mass: Real = members.iter().map(|m| m.mass).sum();
+    let volume: Real = members.iter().map(Member::volume).sum();
+    let momentum: Vec3 = members.iter().map(|m| m.v * m.mass).sum();
+    let weight = |m: &Member| match weighting {
+        MergeWeighting::Volume => m.volume(),
+        MergeWeighting::Mass => m.mass,
+    };
+    let wsum: Real = members.iter().map(weight).sum();
+    let shift: Vec3 = members
+        .iter()
+        .map(|m| domain.separation(m.x, first.x) * weight(m))
+        .sum();
+    NewParticle {
+        x: domain.wrap(first.x + shift / wsum),
+        v: momentum / mass,
+        mass,
+        layer: Layer::Large,
+        material: first.material,
+        density: mass / volume,
+    }
+}
+
+/// A batch of events, by store index. No index may appear twice across the whole batch.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Events {
+    /// Large particles to split.
+    pub splits: Vec<usize>,
+    /// Groups of Small particles to merge, each into one Large particle.
+    pub merges: Vec<Vec<usize>>,
+}
+
+/// Settings of [`apply_events`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventSettings {
+    /// Children per split, `n`.
+    pub split_count: usize,
+    /// Distance of the children from the parent (m).
+    pub split_radius: Real,
+    /// Merge placement.
+    pub weighting: MergeWeighting,
+    /// Scene seed of the child placement.
+    pub seed: u64,
+    /// Step number (part of the placement seed).
+    pub step: u64,
+}
+
+/// What [`apply_events`] created, as store indices after the call.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Applied {
+    /// Indices of the children, `split_count` per split in the order of `Events::splits`.
+    pub children: std::ops::Range<usize>,
+    /// Indices of the merged particles, one per group in order.
+    pub merged: std::ops::Range<usize>,
+}
+
+/// Applies a batch: pushes the children and the merged particles (children first, in the
+/// order of the events, so ids are assigned deterministically), copies each new particle's
+/// extra columns from its parent (from the first member for a merge), then removes the
+/// parents and merge members in one compaction.
+pub fn apply_events(
+    particles: &mut Particles,
+    domain: &Domain,
+    events: &Events,
+    s: &EventSettings,
+) -> Applied {
+    let n0 = particles.len();
+    let p = &*particles;
+    // Children are computed in parallel; each parent has its own seeded stream.
+    let children: Vec<Vec<NewParticle>> = events
+        .splits
+        .par_iter()
+        .map(|&i| {
+            let mut rng = split_stream(s.seed, p.id[i], s.step);
+            split(
+                domain,
+                &Member::of(p, i),
+                s.split_count,
+                s.split_radius,
+                &mut rng,
+            )
+        })
+        .collect();
+    let merged: Vec<NewParticle> = events
+        .merges
+        .par_iter()
+        .map(|g| {
+            let members: Vec<Member> = g.iter().map(|&i| Member::of(p, i)).collect();
+            merge(domain, &members, s.weighting)
+        })
+        .collect();
+    let mut keep = vec![true; n0];
+    for (&i, kids) in events.splits.iter().zip(&children) {
+        debug_assert!(keep[i], "particle {i} claimed twice");
+        keep[i] = false;
+        for c in kids {
+            particles.push(*c);
+            particles.copy_extra_columns(i, particles.len() - 1);
+        }
+    }
+    let n_children = particles.len() - n0;
+    for (g, m) in events.merges.iter().zip(&merged) {
+        for &i in g {
+            debug_assert!(keep[i], "particle {i} claimed twice");
+            keep[i] = false;
+        }
+        particles.push(*m);
+        particles.copy_extra_columns(g[0], particles.len() - 1);
+    }
+    let removed = keep.iter().filter(|k| !**k).count();
+    keep.resize(particles.len(), true);
+    particles.retain(&keep);
+    let start = n0 - removed;
+    Applied {
+        children: start..start + n_children,
+        merged: start + n_children..particles.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Conservation through split and merge, as property tests over random configurations
+    //! (STYLE.md habit 6).
+    use super::*;
+    use proptest::prelude::*;
+
+    fn domain() -> Domain {
+        Domain::new(Vec3::splat(-1.0), Vec3::splat(2.0)).with_periodic([true, false, false])
+    }
+
+    /// Random particles in a 0.4 m cube that straddles the periodic x face, so every group
+    /// is closer than half the period (as neighbours always are).
+    fn store(seed: u64, n: usize, small_every: usize) -> Particles {
+        let d = domain();
+        let mut rng = SplitMix64::new(seed);
+        let mut p = Particles::new();
+        for k in 0..n {
+            let layer = if k % small_every == 0 {
+                Layer::Small
+            } else {
+                Layer::Large
+            };
+            p.push(NewParticle {
+                x: d.wrap(Vec3::new(
+                    rng.range(1.8, 2.2),
+                    rng.range(0.0, 0.4),
+                    rng.range(0.0, 0.4),
+                )),
+                v: Vec3::new(
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                ),
+                mass: rng.range(0.5, 2.0),
+                layer,
+                material: 0,
+                density: rng.range(900.0, 1100.0),
+            });
+        }
+        p
+    }
+
+    fn close(a: Real, b: Real, scale: Real) -> bool {
+        (a - b).abs() <= 1e-12 * scale
+    }
+
+    #[test]
+    fn templates_have_zero_mean_and_unit_radius() {
+        for n in 1..=20 {
+            let t = template(n);
+            assert_eq!(t.len(), n);
+            let mean = t.iter().copied().sum::<Vec3>() / n as Real;
+            assert!(mean.length() < 1e-15, "n={n} mean {mean}");
+            let far = t.iter().map(|p| p.length()).fold(0.0, Real::max);
+            assert!(n == 1 || (far - 1.0).abs() < 1e-12, "n={n} radius {far}");
+        }
+    }
+
+    #[test]
+    fn placement_is_reproducible_and_seed_dependent() {
+        let a = child_offsets(3, 0.1, &mut split_stream(7, ParticleId(5), 10));
+        let b = child_offsets(3, 0.1, &mut split_stream(7, ParticleId(5), 10));
+        let c = child_offsets(3, 0.1, &mut split_stream(7, ParticleId(6), 10));
+        let d = child_offsets(3, 0.1, &mut split_stream(7, ParticleId(5), 11));
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        assert_ne!(a, d);
+        // An equilateral triangle of side sqrt(3) r.
+        for k in 0..3 {
+            let side = (a[k] - a[(k + 1) % 3]).length();
+            assert!((side - 0.1 * (3.0 as Real).sqrt()).abs() < 1e-12);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Splitting any subset of Large particles and merging disjoint groups of Small ones
+        /// conserves total mass and momentum to round-off; splits conserve the centre of mass.
+        #[test]
+        fn events_conserve_mass_and_momentum(
+            seed in any::<u64>(),
+            n in 20usize..120,
+            split_count in 2usize..10,
+            split_frac in 0.0f64..1.0,
+            group in 2usize..6,
+            mass_weighting in any::<bool>(),
+        ) {
+            let d = domain();
+            let mut p = store(seed, n, 2);
+            let large: Vec<usize> = (0..n).filter(|&i| p.layer[i] == Layer::Large).collect();
+            let small: Vec<usize> = (0..n).filter(|&i| p.layer[i] == Layer::Small).collect();
+            let splits: Vec<usize> =
+                large.iter().copied().take((large.len() as f64 * split_frac) as usize).collect();
+            let merges: Vec<Vec<usize>> = small.chunks(group).map(|c| c.to_vec()).collect();
+            let weighting = if mass_weighting { MergeWeighting::Mass } else { MergeWeighting::Volume };
+            let (m0, p0) = (p.total_mass(), p.total_momentum());
+            let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
+            let before = p.clone();
+            let applied = apply_events(&mut p, &d, &Events { splits: splits.clone(), merges: merges.clone() },
+                &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3 });
+            let merged_away: usize = merges.iter().map(|g| g.len() - 1).sum();
+            prop_assert_eq!(p.len(), n + splits.len() * (split_count - 1) - merged_away);
+            prop_assert!(close(p.total_mass(), m0, m0));
+            prop_assert!((p.total_momentum() - p0).length() <= 1e-12 * pscale);
+            // Per-event centre of mass.
+            for (k, &i) in splits.iter().enumerate() {
+                let kids = applied.children.start + k * split_count..applied.children.start + (k + 1) * split_count;
+                let com = kids.clone().map(|c| d.separation(p.x[c], before.x[i]) * p.mass[c]).sum::<Vec3>();
+                prop_assert!(com.length() <= 1e-14 * before.mass[i]);
+                prop_assert!(kids.clone().all(|c| p.layer[c] == Layer::Small && p.v[c] == before.v[i]));
+                prop_assert!(kids.clone().all(|c| d.separation(p.x[c], before.x[i]).length() <= 0.01 * (1.0 + 1e-12)));
+            }
+            for (k, g) in merges.iter().enumerate() {
+                let j = applied.merged.start + k;
+                prop_assert_eq!(p.layer[j], Layer::Large);
+                let mass: Real = g.iter().map(|&i| before.mass[i]).sum();
+                prop_assert!(close(p.mass[j], mass, mass));
+                if mass_weighting {
+                    let com = g.iter().map(|&i| d.separation(before.x[i], p.x[j]) * before.mass[i]).sum::<Vec3>();
+                    prop_assert!(com.length() <= 1e-12 * mass);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn merge_across_a_periodic_face() {
+        let d = domain();
+        let m = |x: Real| Member {
+            x: Vec3::new(x, 0.5, 0.5),
+            v: Vec3::X,
+            mass: 1.0,
+            density: 1000.0,
+            material: 0,
+        };
+        let out = merge(&d, &[m(1.99), m(-0.99)], MergeWeighting::Mass);
+        assert!((out.x.x - 2.0).abs() < 1e-12 || (out.x.x + 1.0).abs() < 1e-12);
+        assert_eq!(out.v, Vec3::X);
+    }
+
+    #[test]
+    fn extra_columns_follow_the_parent() {
+        let d = domain();
+        let mut p = store(1, 10, 2);
+        let c = p.register_column("tag", -1.0);
+        for i in 0..p.len() {
+            p.column_mut(c)[i] = i as Real;
+        }
+        let a = apply_events(
+            &mut p,
+            &d,
+            &Events {
+                splits: vec![1],
+                merges: vec![vec![0, 2, 4]],
+            },
+            &EventSettings {
+                split_count: 3,
+                split_radius: 0.01,
+                weighting: MergeWeighting::Volume,
+                seed: 0,
+                step: 0,
+            },
+        );
+        assert_eq!(p.len(), 10 + 2 - 2);
+        for k in a.children {
+            assert_eq!(p.column(c)[k], 1.0);
+        }
+        assert_eq!(p.column(c)[a.merged.start], 0.0);
+    }
+}
