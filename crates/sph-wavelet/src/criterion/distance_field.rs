@@ -1,0 +1,80 @@
+//! Approximate distance to the surface (paper §4.2, Algorithm 1).
+//!
+//! Surface particles get `d = 0`; then `d_i = min(d_i, d_j + |x_i - x_j|)` is relaxed over
+//! neighbour pairs, one hop per iteration, like the paper's tag propagation. Two changes make
+//! it cheap (SPEC §2 asks for a small share of the step, where the paper spent 60 %):
+//!
+//! - **Frontier:** in each iteration only particles with a neighbour that changed in the
+//!   previous one are looked at, and only through those neighbours (the others were already
+//!   taken into account), so the work is proportional to the particles near the surface.
+//! - **Cap:** values never grow past `cap` (the largest threshold plus one support): a particle
+//!   deeper than that keeps `d = cap` and stops the propagation, since deeper values are never
+//!   used. The iteration count is then about `cap / hop` whatever the particle count.
+//!
+//! Each iteration reads the previous iteration's values only (Jacobi order), so the result is
+//! the same for any thread count. The value is the shortest path through the neighbour graph
+//! from a surface particle, an upper bound of the Euclidean distance to the nearest surface
+//! particle; the tests measure the difference.
+
+use super::Neighborhood;
+use rayon::prelude::*;
+use sph_core::Real;
+
+/// Statistics of one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DistanceField {
+    /// Relaxation sweeps until nothing changed.
+    pub iterations: usize,
+    /// Particles below the cap.
+    pub finite: usize,
+}
+
+/// Writes `d_i` into `out` from the surface flags.
+pub fn distance_field(
+    nb: &Neighborhood<'_>,
+    surface: &[bool],
+    cap: Real,
+    out: &mut [Real],
+) -> DistanceField {
+    out.par_iter_mut()
+        .zip(surface.par_iter())
+        .for_each(|(d, &s)| *d = if s { 0.0 } else { cap });
+    let mut changed: Vec<bool> = surface.to_vec();
+    let mut iterations = 0;
+    loop {
+        let prev: &[Real] = out;
+        let update: Vec<Option<Real>> = (0..prev.len())
+            .into_par_iter()
+            .map(|i| {
+                if surface[i] {
+                    return None;
+                }
+                let mut best = prev[i];
+                for &j in nb.lists.of(i) {
+                    let j = j as usize;
+                    if changed[j] {
+                        let r = nb.domain.separation(nb.x[i], nb.x[j]).length();
+                        best = best.min(prev[j] + r);
+                    }
+                }
+                (best < prev[i]).then_some(best)
+            })
+            .collect();
+        let mut any = false;
+        for ((d, c), u) in out.iter_mut().zip(changed.iter_mut()).zip(&update) {
+            *c = u.is_some();
+            if let Some(v) = u {
+                *d = *v;
+                any = true;
+            }
+        }
+        if !any {
+            break;
+        }
+        iterations += 1;
+    }
+    DistanceField {
+        iterations,
+        finite: out.iter().filter(|d| **d < cap).count(),
+    }
+}

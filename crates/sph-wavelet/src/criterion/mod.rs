@@ -1,0 +1,91 @@
+//! The refinement criteria of §4.1-4.2: the wavelet-transformed kinetic energy (eqs 9-11),
+//! surface particles from the implicit surface (eq 12) and the approximate distance field
+//! (Algorithm 1). Each is a pure function over a [`Neighborhood`]; [`crate::refine`] wraps
+//! them as passes that store their results in named particle columns.
+
+pub mod distance_field;
+pub mod surface;
+pub mod wavelet_energy;
+
+pub use distance_field::{DistanceField, distance_field};
+pub use surface::{SurfaceDetector, detect_surface};
+pub use wavelet_energy::{WaveletForm, mexican_hat, wavelet_energy};
+
+use sph_core::grid::{NeighborGrid, NeighborLists};
+use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, StepContext, Vec3};
+
+/// Column of the wavelet-transformed energy `e^` (eq 11).
+pub const ENERGY_COLUMN: &str = "wavelet_energy";
+/// Column of the distance to the surface `d` (Algorithm 1), in metres.
+pub const DISTANCE_COLUMN: &str = "surface_distance";
+/// Column of the surface flag (1 on surface particles, 0 elsewhere).
+pub const SURFACE_COLUMN: &str = "surface";
+
+/// What a criterion reads: positions, layers and the fluid-fluid neighbour lists (pairs within
+/// `max(h_i, h_j)`), plus the boundary particles when the step has them.
+#[derive(Clone, Copy)]
+pub struct Neighborhood<'a> {
+    /// The simulation box (minimum-image separations).
+    pub domain: &'a Domain,
+    /// Per-layer support, spacing and mass.
+    pub layers: &'a LayerParams,
+    /// Positions.
+    pub x: &'a [Vec3],
+    /// Layers.
+    pub layer: &'a [Layer],
+    /// Fluid-fluid neighbour lists.
+    pub lists: &'a NeighborLists,
+    /// Boundary particles and the fluid-boundary lists, if any.
+    pub boundary: Option<(&'a Boundary, &'a NeighborLists)>,
+}
+
+impl<'a> Neighborhood<'a> {
+    /// Support radius of particle `i`.
+    #[inline]
+    pub fn h(&self, i: usize) -> sph_core::Real {
+        self.layers.support[self.layer[i].index()]
+    }
+
+    /// The view of a step, with `lists` standing in when the step's own lists are stale.
+    pub fn of_step(
+        ctx: &StepContext<'a>,
+        p: &'a Particles,
+        lists: &'a NeighborLists,
+    ) -> Neighborhood<'a> {
+        Neighborhood {
+            domain: &ctx.params.domain,
+            layers: ctx.layers,
+            x: &p.x,
+            layer: &p.layer,
+            lists,
+            boundary: ctx.boundary_neighbors.map(|b| (ctx.boundary, b)),
+        }
+    }
+}
+
+/// Builds fluid-fluid neighbour lists as the solver does (pairs within `max(h_i, h_j)`), for
+/// tests and for a pass that runs after the step's lists went stale.
+pub fn build_lists(
+    domain: &Domain,
+    layers: &LayerParams,
+    x: &[Vec3],
+    layer: &[Layer],
+) -> NeighborLists {
+    let mut grid = NeighborGrid::new(*domain, layers.max_support())
+        .expect("the solver's grid fits, so this one does");
+    grid.update(x);
+    let h = |i: usize| layers.support[layer[i].index()];
+    NeighborLists::build(&grid, x, h, x, h, true)
+}
+
+/// Returns the step's neighbour lists, or freshly built ones if they are stale.
+pub(crate) fn lists_for<'a>(
+    ctx: &StepContext<'a>,
+    p: &Particles,
+    scratch: &'a mut Option<NeighborLists>,
+) -> &'a NeighborLists {
+    match ctx.neighbors {
+        Some(l) => l,
+        None => scratch.insert(build_lists(&ctx.params.domain, ctx.layers, &p.x, &p.layer)),
+    }
+}

@@ -1,0 +1,507 @@
+//! The adaptive step (Algorithm 2): the criteria as passes before density, split/merge after
+//! the velocity update, configured by [`AdaptivityConfig`].
+//!
+//! | line of Algorithm 2 | pass | stage | column written |
+//! |---|---|---|---|
+//! | 1 surface particles | [`SurfacePass`] "surface detection" | before density | `surface` |
+//! | 2 distance field | [`DistanceFieldPass`] "distance field" | before density | `surface_distance` |
+//! | 3 wavelet energy | [`WaveletEnergyPass`] "wavelet energy" | before density | `wavelet_energy` |
+//! | 6 split and merge | [`SplitMergePass`] "split/merge" | after velocity | `refine_birth` |
+//!
+//! Lines 4, 5 and 8 are the solver's own; line 7 (air resistance) is a later pass of the
+//! surface-tension model. [`install`] builds and adds the four passes; a scene without an
+//! `[adaptivity]` table builds none of them.
+//!
+//! **Decision (§4.3)** with hysteresis: a Large particle splits when `e^ > energy_split` or
+//! `d < dist_split`; a Small particle may merge when `e^ < energy_merge` and `d > dist_merge`.
+//! Validation requires `energy_merge < energy_split` and `dist_merge > dist_split`, so no
+//! particle can satisfy both rules, and a particle created by an event may not take part in
+//! another one for `min_age` steps.
+//!
+//! **Merge groups** are formed greedily in store order (which is deterministic: the Morton
+//! order of the step): an unclaimed mergeable Small particle takes its `n - 1` nearest
+//! unclaimed mergeable Small neighbours within `h_S` (ties broken by id); a particle that
+//! cannot complete a group of `n` stays Small, so every Large particle has the nominal mass.
+//! The loop is sequential over the candidates only, and nothing in it depends on threads.
+
+use crate::criterion::{
+    DISTANCE_COLUMN, ENERGY_COLUMN, Neighborhood, SURFACE_COLUMN, SurfaceDetector, WaveletForm,
+    detect_surface, distance_field, lists_for, wavelet_energy,
+};
+use sph_core::refine::{EventSettings, Events, MergeWeighting, apply_events};
+use sph_core::{
+    Layer, Particles, Pass, PassOutcome, Real, Simulation, Stage, StepContext, StepError,
+};
+
+/// Column of the step in which a particle was created by a split or merge.
+pub const BIRTH_COLUMN: &str = "refine_birth";
+/// Birth step of particles that were never split or merged.
+pub const NEVER: Real = -1.0e12;
+
+/// An energy threshold, absolute or relative to the current energy distribution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EnergyThreshold {
+    /// A fixed value of `e^` (J/m, see [`crate::criterion::wavelet_energy`]).
+    Absolute(Real),
+    /// The `percentile`-th percentile (0-100) of `e^` over all particles at this evaluation,
+    /// but at least `floor`, so that still water, whose energies are all round-off, refines
+    /// nothing.
+    Percentile {
+        /// Percentile, in [0, 100].
+        percentile: Real,
+        /// Lower bound of the threshold (J/m, >= 0).
+        floor: Real,
+    },
+}
+
+impl EnergyThreshold {
+    /// The threshold value for the energies `e` (sorted ascending).
+    pub fn resolve(&self, sorted: &[Real]) -> Real {
+        match *self {
+            EnergyThreshold::Absolute(v) => v,
+            EnergyThreshold::Percentile { percentile, floor } => {
+                if sorted.is_empty() {
+                    return floor;
+                }
+                let k = ((percentile / 100.0) * (sorted.len() - 1) as Real).round() as usize;
+                sorted[k.min(sorted.len() - 1)].max(floor)
+            }
+        }
+    }
+}
+
+/// Everything the `[adaptivity]` table of a scene sets. Plain data: the CLI maps TOML onto it,
+/// then [`AdaptivityConfig::validate`] checks it once.
+///
+/// ```
+/// use sph_wavelet::refine::{AdaptivityConfig, EnergyThreshold};
+/// let mut c = AdaptivityConfig::default();
+/// c.dist_split = 0.03;
+/// c.dist_merge = 0.08;
+/// c.validate().unwrap();
+/// c.energy_merge = EnergyThreshold::Absolute(2.0);
+/// c.energy_split = EnergyThreshold::Absolute(1.0);
+/// let e = c.validate().unwrap_err();
+/// assert_eq!(e.field, "adaptivity.energy_merge");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptivityConfig {
+    /// Form of eqs 9-11 (`criterion`, default `"relative"`).
+    pub criterion: WaveletForm,
+    /// Split when `e^` is above (default: 90th percentile, floor 1e-6 J/m).
+    pub energy_split: EnergyThreshold,
+    /// Merge only when `e^` is below (default: 50th percentile, floor 0).
+    pub energy_merge: EnergyThreshold,
+    /// Split when the distance to the surface is below (m, default 0.05).
+    pub dist_split: Real,
+    /// Merge only when the distance to the surface is above (m, default 0.1).
+    pub dist_merge: Real,
+    /// Surface detector (default: centroid offset above 0.2 h).
+    pub surface: SurfaceDetector,
+    /// Children sit at this fraction of the parent's radius (half its spacing), in (0, 1]
+    /// (default 0.8, which puts the three children of n = 3 one Small spacing apart).
+    pub split_radius: Real,
+    /// Placement of merged particles (default: the paper's volume weighting).
+    pub merge_weighting: MergeWeighting,
+    /// Steps a particle created by a split or merge waits before another event (default 20).
+    pub min_age: u32,
+    /// Evaluate the criteria and refine every this many steps (default 1, >= 1).
+    pub interval: u32,
+    /// Seed of the child placement (default 0).
+    pub seed: u64,
+}
+
+impl Default for AdaptivityConfig {
+    fn default() -> Self {
+        Self {
+            criterion: WaveletForm::default(),
+            energy_split: EnergyThreshold::Percentile {
+                percentile: 90.0,
+                floor: 1e-6,
+            },
+            energy_merge: EnergyThreshold::Percentile {
+                percentile: 50.0,
+                floor: 0.0,
+            },
+            dist_split: 0.05,
+            dist_merge: 0.1,
+            surface: SurfaceDetector::default(),
+            split_radius: 0.8,
+            merge_weighting: MergeWeighting::default(),
+            min_age: 20,
+            interval: 1,
+            seed: 0,
+        }
+    }
+}
+
+/// An invalid adaptivity setting: the field, its value and what is allowed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {allowed}")]
+pub struct ConfigError {
+    /// Field path (`adaptivity.dist_split`).
+    pub field: &'static str,
+    /// The value, printed.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+fn err(
+    field: &'static str,
+    value: impl std::fmt::Debug,
+    allowed: impl Into<String>,
+) -> ConfigError {
+    ConfigError {
+        field,
+        value: format!("{value:?}"),
+        allowed: allowed.into(),
+    }
+}
+
+impl AdaptivityConfig {
+    /// Checks ranges and the hysteresis relations.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let non_neg = |f: &'static str, v: Real| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(err(f, v, "must be a finite number >= 0"))
+            }
+        };
+        for (f, t) in [
+            ("adaptivity.energy_split", self.energy_split),
+            ("adaptivity.energy_merge", self.energy_merge),
+        ] {
+            match t {
+                EnergyThreshold::Absolute(v) => non_neg(f, v)?,
+                EnergyThreshold::Percentile { percentile, floor } => {
+                    if !(0.0..=100.0).contains(&percentile) {
+                        return Err(err(f, t, "percentile must be in [0, 100]"));
+                    }
+                    non_neg(f, floor)?;
+                }
+            }
+        }
+        let inverted = match (self.energy_merge, self.energy_split) {
+            (EnergyThreshold::Absolute(m), EnergyThreshold::Absolute(s)) => m >= s,
+            (
+                EnergyThreshold::Percentile { percentile: m, .. },
+                EnergyThreshold::Percentile { percentile: s, .. },
+            ) => m >= s,
+            _ => false,
+        };
+        if inverted {
+            return Err(err(
+                "adaptivity.energy_merge",
+                self.energy_merge,
+                format!(
+                    "must be below energy_split = {:?} (hysteresis)",
+                    self.energy_split
+                ),
+            ));
+        }
+        non_neg("adaptivity.dist_split", self.dist_split)?;
+        non_neg("adaptivity.dist_merge", self.dist_merge)?;
+        if self.dist_merge <= self.dist_split {
+            return Err(err(
+                "adaptivity.dist_merge",
+                self.dist_merge,
+                format!(
+                    "must be above dist_split = {} (hysteresis)",
+                    self.dist_split
+                ),
+            ));
+        }
+        if let SurfaceDetector::Offset { threshold } = self.surface
+            && !(threshold > 0.0 && threshold < 1.0)
+        {
+            return Err(err(
+                "adaptivity.surface_threshold",
+                threshold,
+                "must be in (0, 1)",
+            ));
+        }
+        if !(self.split_radius > 0.0 && self.split_radius <= 1.0) {
+            return Err(err(
+                "adaptivity.split_radius",
+                self.split_radius,
+                "must be in (0, 1]",
+            ));
+        }
+        if self.interval == 0 {
+            return Err(err("adaptivity.interval", self.interval, "must be >= 1"));
+        }
+        Ok(())
+    }
+
+    /// Values of `d` at or above this are never used: the distance field stops there.
+    pub fn distance_cap(&self, max_support: Real) -> Real {
+        self.dist_split.max(self.dist_merge) + max_support
+    }
+
+    fn runs(&self, step: u64) -> bool {
+        step.is_multiple_of(self.interval as u64)
+    }
+}
+
+/// Validates `config`, registers the criteria columns (so they can be recorded from the first
+/// frame) and adds the four passes of Algorithm 2 to `sim`.
+pub fn install(sim: &mut Simulation, config: AdaptivityConfig) -> Result<(), ConfigError> {
+    config.validate()?;
+    let p = sim.particles_mut();
+    p.register_column(SURFACE_COLUMN, 0.0);
+    p.register_column(DISTANCE_COLUMN, 0.0);
+    p.register_column(ENERGY_COLUMN, 0.0);
+    p.register_column(BIRTH_COLUMN, NEVER);
+    for pass in passes(config) {
+        sim.add_pass(pass);
+    }
+    Ok(())
+}
+
+/// The four passes, in pipeline order.
+pub fn passes(config: AdaptivityConfig) -> Vec<Box<dyn Pass>> {
+    vec![
+        Box::new(SurfacePass { config }),
+        Box::new(DistanceFieldPass {
+            config,
+            last: Default::default(),
+        }),
+        Box::new(WaveletEnergyPass { config }),
+        Box::new(SplitMergePass {
+            config,
+            last: Default::default(),
+        }),
+    ]
+}
+
+/// Algorithm 2 line 1: writes the `surface` column.
+pub struct SurfacePass {
+    config: AdaptivityConfig,
+}
+
+impl Pass for SurfacePass {
+    fn name(&self) -> &'static str {
+        "surface detection"
+    }
+    fn stage(&self) -> Stage {
+        Stage::BeforeDensity
+    }
+    fn should_run(&self, step: u64) -> bool {
+        self.config.runs(step)
+    }
+    fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
+        let volume: Vec<Real> = p.mass.iter().zip(&p.density).map(|(m, r)| m / r).collect();
+        let mut flags = vec![false; p.len()];
+        {
+            let mut scratch = None;
+            let lists = lists_for(ctx, p, &mut scratch);
+            let nb = Neighborhood::of_step(ctx, p, lists);
+            detect_surface(&nb, &volume, self.config.surface, &mut flags);
+        }
+        let c = p.register_column(SURFACE_COLUMN, 0.0);
+        for (o, f) in p.column_mut(c).iter_mut().zip(&flags) {
+            *o = if *f { 1.0 } else { 0.0 };
+        }
+        Ok(PassOutcome::default())
+    }
+}
+
+/// Algorithm 2 line 2: writes the `surface_distance` column from the `surface` column.
+pub struct DistanceFieldPass {
+    config: AdaptivityConfig,
+    last: crate::criterion::DistanceField,
+}
+
+impl DistanceFieldPass {
+    /// Statistics of the last evaluation (iterations, particles below the cap).
+    pub fn last(&self) -> crate::criterion::DistanceField {
+        self.last
+    }
+}
+
+impl Pass for DistanceFieldPass {
+    fn name(&self) -> &'static str {
+        "distance field"
+    }
+    fn stage(&self) -> Stage {
+        Stage::BeforeDensity
+    }
+    fn should_run(&self, step: u64) -> bool {
+        self.config.runs(step)
+    }
+    fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
+        let sc = p.register_column(SURFACE_COLUMN, 0.0);
+        let surface: Vec<bool> = p.column(sc).iter().map(|s| *s > 0.5).collect();
+        let mut d = vec![0.0; p.len()];
+        {
+            let mut scratch = None;
+            let lists = lists_for(ctx, p, &mut scratch);
+            let nb = Neighborhood::of_step(ctx, p, lists);
+            let cap = self.config.distance_cap(ctx.layers.max_support());
+            self.last = distance_field(&nb, &surface, cap, &mut d);
+        }
+        let c = p.register_column(DISTANCE_COLUMN, 0.0);
+        p.column_mut(c).copy_from_slice(&d);
+        Ok(PassOutcome::default())
+    }
+}
+
+/// Algorithm 2 line 3: writes the `wavelet_energy` column.
+pub struct WaveletEnergyPass {
+    config: AdaptivityConfig,
+}
+
+impl Pass for WaveletEnergyPass {
+    fn name(&self) -> &'static str {
+        "wavelet energy"
+    }
+    fn stage(&self) -> Stage {
+        Stage::BeforeDensity
+    }
+    fn should_run(&self, step: u64) -> bool {
+        self.config.runs(step)
+    }
+    fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
+        let mut e = vec![0.0; p.len()];
+        {
+            let mut scratch = None;
+            let lists = lists_for(ctx, p, &mut scratch);
+            let nb = Neighborhood::of_step(ctx, p, lists);
+            wavelet_energy(&nb, &p.v, &p.mass, self.config.criterion, &mut e);
+        }
+        let c = p.register_column(ENERGY_COLUMN, 0.0);
+        p.column_mut(c).copy_from_slice(&e);
+        Ok(PassOutcome::default())
+    }
+}
+
+/// What the split/merge pass decided in its last run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Decision {
+    /// Resolved split threshold (J/m).
+    pub energy_split: Real,
+    /// Resolved merge threshold (J/m).
+    pub energy_merge: Real,
+    /// Large particles split.
+    pub splits: usize,
+    /// Groups merged.
+    pub merges: usize,
+}
+
+/// Algorithm 2 line 6: splits and merges by the criteria columns.
+pub struct SplitMergePass {
+    config: AdaptivityConfig,
+    last: Decision,
+}
+
+impl SplitMergePass {
+    /// The last decision.
+    pub fn last(&self) -> Decision {
+        self.last
+    }
+}
+
+/// Chooses the events of one step from the criteria (§4.3). Pure: the pass and the tests call
+/// it alike.
+pub fn decide(
+    config: &AdaptivityConfig,
+    nb: &Neighborhood<'_>,
+    p: &Particles,
+    split_count: usize,
+    step: u64,
+) -> (Events, Decision) {
+    let energy = p.column(p.find_column(ENERGY_COLUMN).expect("installed"));
+    let dist = p.column(p.find_column(DISTANCE_COLUMN).expect("installed"));
+    let birth = p.column(p.find_column(BIRTH_COLUMN).expect("installed"));
+    let mut sorted = energy.to_vec();
+    sorted.sort_unstable_by(Real::total_cmp);
+    let es = config.energy_split.resolve(&sorted);
+    let em = config.energy_merge.resolve(&sorted).min(es);
+    let old = |i: usize| step as Real - birth[i] >= config.min_age as Real;
+    let splits: Vec<usize> = (0..p.len())
+        .filter(|&i| {
+            p.layer[i] == Layer::Large && old(i) && (energy[i] > es || dist[i] < config.dist_split)
+        })
+        .collect();
+    let mergeable: Vec<bool> = (0..p.len())
+        .map(|i| {
+            p.layer[i] == Layer::Small && old(i) && energy[i] < em && dist[i] > config.dist_merge
+        })
+        .collect();
+    let h_small = nb.layers.support[Layer::Small.index()];
+    let mut claimed = vec![false; p.len()];
+    let mut merges = Vec::new();
+    let mut partners: Vec<(Real, u32, usize)> = Vec::new();
+    for i in (0..p.len()).filter(|&i| mergeable[i]) {
+        if claimed[i] {
+            continue;
+        }
+        partners.clear();
+        partners.extend(nb.lists.of(i).iter().filter_map(|&j| {
+            let j = j as usize;
+            let r2 = nb.domain.separation(nb.x[i], nb.x[j]).length_squared();
+            (mergeable[j] && !claimed[j] && r2 < h_small * h_small).then_some((r2, p.id[j].0, j))
+        }));
+        if partners.len() + 1 < split_count {
+            continue;
+        }
+        partners.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut group = vec![i];
+        group.extend(partners[..split_count - 1].iter().map(|t| t.2));
+        for &g in &group {
+            claimed[g] = true;
+        }
+        merges.push(group);
+    }
+    let decision = Decision {
+        energy_split: es,
+        energy_merge: em,
+        splits: splits.len(),
+        merges: merges.len(),
+    };
+    (Events { splits, merges }, decision)
+}
+
+impl Pass for SplitMergePass {
+    fn name(&self) -> &'static str {
+        "split/merge"
+    }
+    fn stage(&self) -> Stage {
+        Stage::AfterVelocity
+    }
+    fn should_run(&self, step: u64) -> bool {
+        self.config.runs(step)
+    }
+    fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
+        let n = ctx.params.split_count as usize;
+        let (events, decision) = {
+            let mut scratch = None;
+            let lists = lists_for(ctx, p, &mut scratch);
+            let nb = Neighborhood::of_step(ctx, p, lists);
+            decide(&self.config, &nb, p, n, ctx.step)
+        };
+        self.last = decision;
+        if events.splits.is_empty() && events.merges.is_empty() {
+            return Ok(PassOutcome::default());
+        }
+        let settings = EventSettings {
+            split_count: n,
+            split_radius: self.config.split_radius * 0.5 * ctx.layers.spacing[0],
+            weighting: self.config.merge_weighting,
+            seed: self.config.seed,
+            step: ctx.step,
+        };
+        let applied = apply_events(p, &ctx.params.domain, &events, &settings);
+        let c = p.register_column(BIRTH_COLUMN, NEVER);
+        let col = p.column_mut(c);
+        for i in applied.children.start..applied.merged.end {
+            col[i] = ctx.step as Real;
+        }
+        Ok(PassOutcome {
+            splits: events.splits.len() as u64,
+            merges: events.merges.len() as u64,
+        })
+    }
+}

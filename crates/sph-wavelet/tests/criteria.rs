@@ -1,0 +1,246 @@
+//! The criteria on configurations with a known answer: uniform translation, a shear layer in
+//! a still block, and the surface and depth of a sphere and a box of fluid.
+
+use sph_core::{Domain, Layer, LayerParams, Real, SimParams, SimulationBuilder, Vec3};
+use sph_wavelet::criterion::{
+    Neighborhood, SurfaceDetector, WaveletForm, build_lists, detect_surface, distance_field,
+    wavelet_energy,
+};
+
+const S: Real = 0.02;
+
+struct Cloud {
+    domain: Domain,
+    layers: LayerParams,
+    x: Vec<Vec3>,
+    layer: Vec<Layer>,
+    mass: Vec<Real>,
+    lists: sph_core::grid::NeighborLists,
+}
+
+impl Cloud {
+    fn new(x: Vec<Vec3>) -> Self {
+        let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let layers = SimParams::new(domain, S).layers();
+        let layer = vec![Layer::Large; x.len()];
+        let lists = build_lists(&domain, &layers, &x, &layer);
+        let mass = vec![layers.mass[0]; x.len()];
+        Self {
+            domain,
+            layers,
+            x,
+            layer,
+            mass,
+            lists,
+        }
+    }
+    fn nb(&self) -> Neighborhood<'_> {
+        Neighborhood {
+            domain: &self.domain,
+            layers: &self.layers,
+            x: &self.x,
+            layer: &self.layer,
+            lists: &self.lists,
+            boundary: None,
+        }
+    }
+    fn energy(&self, v: &[Vec3], form: WaveletForm) -> Vec<Real> {
+        let mut e = vec![0.0; self.x.len()];
+        wavelet_energy(&self.nb(), v, &self.mass, form, &mut e);
+        e
+    }
+    fn surface(&self, det: SurfaceDetector) -> Vec<bool> {
+        let vol = vec![S * S * S; self.x.len()];
+        let mut s = vec![false; self.x.len()];
+        detect_surface(&self.nb(), &vol, det, &mut s);
+        s
+    }
+}
+
+fn block(n: [usize; 3]) -> Vec<Vec3> {
+    let max = Vec3::new(n[0] as Real, n[1] as Real, n[2] as Real) * S;
+    SimulationBuilder::lattice(-max / 2.0, max / 2.0, S)
+}
+
+#[test]
+fn uniform_translation_has_zero_energy_only_in_the_relative_form() {
+    let c = Cloud::new(block([10, 10, 10]));
+    let u = Vec3::new(1.5, -0.5, 0.25);
+    let v = vec![u; c.x.len()];
+    let rel = c.energy(&v, WaveletForm::Relative);
+    assert!(
+        rel.iter().all(|e| *e == 0.0),
+        "relative form must vanish exactly"
+    );
+    let paper = c.energy(&v, WaveletForm::Paper);
+    // The normalised sum reproduces u: e^ = m |u|^2 / (2 s) with s = h.
+    let expect = 0.5 * c.layers.mass[0] * u.length_squared() / c.layers.support[0];
+    for e in &paper {
+        assert!((e - expect).abs() < 1e-12 * expect, "{e} vs {expect}");
+    }
+    println!(
+        "uniform translation |u| = {:.3} m/s: relative e^ = 0, paper e^ = {expect:.4e} J/m",
+        u.length()
+    );
+}
+
+#[test]
+fn a_shear_layer_in_a_still_block_has_the_highest_energy() {
+    let c = Cloud::new(block([16, 16, 16]));
+    // A thin moving sheet |z| < s in still fluid.
+    let v: Vec<Vec3> =
+        c.x.iter()
+            .map(|x| if x.z.abs() < S { Vec3::X } else { Vec3::ZERO })
+            .collect();
+    let e = c.energy(&v, WaveletForm::Relative);
+    let h = c.layers.support[0];
+    let near = |x: Vec3| x.z.abs() < S + h;
+    let emax_far = (0..c.x.len())
+        .filter(|&i| !near(c.x[i]))
+        .map(|i| e[i])
+        .fold(0.0, Real::max);
+    let emin_sheet = (0..c.x.len())
+        .filter(|&i| c.x[i].z.abs() < S && c.x[i].x.abs() < 0.1 && c.x[i].y.abs() < 0.1)
+        .map(|i| e[i])
+        .fold(Real::INFINITY, Real::min);
+    assert_eq!(
+        emax_far, 0.0,
+        "still fluid farther than h from the layer has no energy"
+    );
+    assert!(emin_sheet > 0.0);
+    // The top-energy particles are those of the sheet and its edge.
+    let mut order: Vec<usize> = (0..c.x.len()).collect();
+    order.sort_by(|&a, &b| e[b].total_cmp(&e[a]));
+    let sheet = c.x.iter().filter(|x| x.z.abs() < S).count();
+    assert!(order[..sheet].iter().all(|&i| near(c.x[i])));
+    println!(
+        "shear layer: min e^ in the sheet {emin_sheet:.3e} J/m, max e^ farther than h: {emax_far}"
+    );
+}
+
+#[test]
+fn energy_stays_finite_for_isolated_and_mixed_scale_particles() {
+    let mut x = block([4, 4, 4]);
+    x.push(Vec3::splat(0.9)); // isolated
+    let mut c = Cloud::new(x);
+    for i in (0..c.x.len()).step_by(2) {
+        c.layer[i] = Layer::Small;
+        c.mass[i] = c.layers.mass[1];
+    }
+    c.lists = build_lists(&c.domain, &c.layers, &c.x, &c.layer);
+    let v: Vec<Vec3> = (0..c.x.len()).map(|i| Vec3::X * (i % 7) as Real).collect();
+    for form in [WaveletForm::Paper, WaveletForm::Relative] {
+        assert!(c.energy(&v, form).iter().all(|e| e.is_finite()));
+    }
+}
+
+/// Exact Euclidean distance from each particle to the nearest surface particle.
+fn nearest_surface(x: &[Vec3], s: &[bool]) -> Vec<Real> {
+    let surf: Vec<Vec3> = (0..x.len()).filter(|&i| s[i]).map(|i| x[i]).collect();
+    x.iter()
+        .map(|&p| {
+            surf.iter()
+                .map(|&q| (p - q).length())
+                .fold(Real::INFINITY, Real::min)
+        })
+        .collect()
+}
+
+/// Checks the surface and the distance field against the exact depth `depth(x)` of a shape
+/// whose outer lattice layer sits at depth s/2.
+fn check_shape(name: &str, x: Vec<Vec3>, depth: impl Fn(Vec3) -> Real) {
+    let c = Cloud::new(x);
+    let cap = 0.2;
+    for det in [SurfaceDetector::default(), SurfaceDetector::Implicit] {
+        let s = c.surface(det);
+        // Surface = outer layer.
+        let (mut missed, mut extra) = (0, 0);
+        for i in 0..c.x.len() {
+            let dp = depth(c.x[i]);
+            if dp < 0.5 * S + 1e-9 && !s[i] {
+                missed += 1;
+            }
+            if dp > 1.5 * S && s[i] {
+                extra += 1;
+            }
+        }
+        let count = s.iter().filter(|f| **f).count();
+        println!(
+            "{name} {det:?}: {count} surface particles of {}, {missed} of the outer layer missed, {extra} deeper than 1.5 s flagged",
+            c.x.len()
+        );
+        // The offset detector finds the whole outer layer; eq 12 probed in 26 directions misses
+        // a few particles whose outward normal falls between the probes (reported).
+        let allowed = if det == SurfaceDetector::Implicit {
+            count / 10
+        } else {
+            0
+        };
+        assert!(missed <= allowed, "{name} {det:?}: {missed} missed");
+        assert_eq!(extra, 0, "{name} {det:?}");
+        let mut d = vec![0.0; c.x.len()];
+        let stats = distance_field(&c.nb(), &s, cap, &mut d);
+        let exact = nearest_surface(&c.x, &s);
+        let (mut worst_nn, mut sum_nn, mut worst_geo, mut sum_geo, mut k) =
+            (0.0 as Real, 0.0, 0.0 as Real, 0.0, 0);
+        for i in 0..c.x.len() {
+            if d[i] >= cap {
+                assert!(exact[i] > cap - 2.0 * c.layers.support[0]);
+                continue;
+            }
+            // The graph path is never shorter than the straight line.
+            assert!(d[i] >= exact[i] - 1e-12);
+            let geo = (depth(c.x[i]) - 0.5 * S).max(0.0);
+            worst_nn = worst_nn.max(d[i] - exact[i]);
+            sum_nn += d[i] - exact[i];
+            worst_geo = worst_geo.max((d[i] - geo).abs());
+            sum_geo += (d[i] - geo).abs();
+            k += 1;
+        }
+        println!(
+            "  distance field: {} sweeps; vs nearest surface particle: max {:.2} s, mean {:.3} s; vs exact depth: max {:.2} s, mean {:.3} s",
+            stats.iterations,
+            worst_nn / S,
+            sum_nn / k as Real / S,
+            worst_geo / S,
+            sum_geo / k as Real / S
+        );
+        assert!(worst_nn < 0.5 * S, "{name}: graph distance too long");
+        // A lattice sphere's outer layer spans depths 0 to ~s, hence the loose bound.
+        assert!(worst_geo < 1.25 * S, "{name}: depth error");
+        // d grows with depth: mean d per depth bin of one spacing is increasing.
+        let bins: Vec<Real> = (0..6)
+            .map(|b| {
+                let sel: Vec<Real> = (0..c.x.len())
+                    .filter(|&i| ((depth(c.x[i]) / S) as usize) == b)
+                    .map(|i| d[i])
+                    .collect();
+                (!sel.is_empty()).then(|| sel.iter().sum::<Real>() / sel.len() as Real)
+            })
+            .flatten()
+            .collect();
+        assert!(bins.windows(2).all(|w| w[1] > w[0]), "{name}: {bins:?}");
+    }
+}
+
+#[test]
+fn box_surface_is_the_outer_layer_and_distance_grows_with_depth() {
+    let n = [14usize, 12, 10];
+    let half = Vec3::new(n[0] as Real, n[1] as Real, n[2] as Real) * S / 2.0;
+    check_shape("box", block(n), |x| {
+        let d = half - x.abs();
+        d.x.min(d.y).min(d.z)
+    });
+}
+
+#[test]
+fn sphere_surface_is_the_outer_layer_and_distance_grows_with_depth() {
+    let r = 7.0 * S;
+    let x: Vec<Vec3> = block([16, 16, 16])
+        .into_iter()
+        .filter(|p| p.length() < r)
+        .collect();
+    // Lattice points lie up to s/2 inside the sphere r; the outer layer's depth is measured
+    // from the sphere r - s/2 + s/2.
+    check_shape("sphere", x, |p| r - p.length());
+}
