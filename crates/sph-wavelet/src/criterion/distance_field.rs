@@ -39,16 +39,29 @@ pub fn distance_field(
     out.par_iter_mut()
         .zip(surface.par_iter())
         .for_each(|(d, &s)| *d = if s { 0.0 } else { cap });
+    let n = out.len();
     let mut changed: Vec<bool> = surface.to_vec();
+    let mut frontier: Vec<usize> = (0..n).filter(|&i| surface[i]).collect();
+    let mut mark = vec![false; n];
     let mut iterations = 0;
-    loop {
-        let prev: &[Real] = out;
-        let update: Vec<Option<Real>> = (0..prev.len())
-            .into_par_iter()
-            .map(|i| {
-                if surface[i] {
-                    return None;
+    while !frontier.is_empty() {
+        // Candidates: the neighbours of the particles that changed last sweep (the lists are
+        // symmetric), in index order so the sweep is the same for any thread count.
+        let mut cand: Vec<usize> = Vec::new();
+        for &j in &frontier {
+            for &k in nb.lists.of(j) {
+                let k = k as usize;
+                if !mark[k] && !surface[k] {
+                    mark[k] = true;
+                    cand.push(k);
                 }
+            }
+        }
+        cand.sort_unstable();
+        let prev: &[Real] = out;
+        let update: Vec<Option<Real>> = cand
+            .par_iter()
+            .map(|&i| {
                 let mut best = prev[i];
                 for &j in nb.lists.of(i) {
                     let j = j as usize;
@@ -60,18 +73,21 @@ pub fn distance_field(
                 (best < prev[i]).then_some(best)
             })
             .collect();
-        let mut any = false;
-        for ((d, c), u) in out.iter_mut().zip(changed.iter_mut()).zip(&update) {
-            *c = u.is_some();
+        for &j in &frontier {
+            changed[j] = false;
+        }
+        frontier.clear();
+        for (&i, u) in cand.iter().zip(&update) {
+            mark[i] = false;
             if let Some(v) = u {
-                *d = *v;
-                any = true;
+                out[i] = *v;
+                changed[i] = true;
+                frontier.push(i);
             }
         }
-        if !any {
-            break;
+        if !frontier.is_empty() {
+            iterations += 1;
         }
-        iterations += 1;
     }
     DistanceField {
         iterations,
