@@ -495,10 +495,7 @@ impl Pass for SplitMergePass {
         };
         let applied = apply_events(p, &ctx.params.domain, &events, &settings);
         let c = p.register_column(BIRTH_COLUMN, NEVER);
-        let col = p.column_mut(c);
-        for i in applied.children.start..applied.merged.end {
-            col[i] = ctx.step as Real;
-        }
+        p.column_mut(c)[applied.children.start..applied.merged.end].fill(ctx.step as Real);
         Ok(PassOutcome {
             splits: events.splits.len() as u64,
             merges: events.merges.len() as u64,

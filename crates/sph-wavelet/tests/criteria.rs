@@ -155,12 +155,12 @@ fn check_shape(name: &str, x: Vec<Vec3>, depth: impl Fn(Vec3) -> Real) {
         let s = c.surface(det);
         // Surface = outer layer.
         let (mut missed, mut extra) = (0, 0);
-        for i in 0..c.x.len() {
-            let dp = depth(c.x[i]);
-            if dp < 0.5 * S + 1e-9 && !s[i] {
+        for (&xi, &si) in c.x.iter().zip(&s) {
+            let dp = depth(xi);
+            if dp < 0.5 * S + 1e-9 && !si {
                 missed += 1;
             }
-            if dp > 1.5 * S && s[i] {
+            if dp > 1.5 * S && si {
                 extra += 1;
             }
         }
@@ -210,14 +210,13 @@ fn check_shape(name: &str, x: Vec<Vec3>, depth: impl Fn(Vec3) -> Real) {
         assert!(worst_geo < 1.25 * S, "{name}: depth error");
         // d grows with depth: mean d per depth bin of one spacing is increasing.
         let bins: Vec<Real> = (0..6)
-            .map(|b| {
+            .filter_map(|b| {
                 let sel: Vec<Real> = (0..c.x.len())
                     .filter(|&i| ((depth(c.x[i]) / S) as usize) == b)
                     .map(|i| d[i])
                     .collect();
                 (!sel.is_empty()).then(|| sel.iter().sum::<Real>() / sel.len() as Real)
             })
-            .flatten()
             .collect();
         assert!(bins.windows(2).all(|w| w[1] > w[0]), "{name}: {bins:?}");
     }
