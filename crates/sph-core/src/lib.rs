@@ -44,6 +44,7 @@
 
 #![warn(missing_docs)]
 
+pub mod air_resistance;
 pub mod boundary;
 pub mod builder;
 pub(crate) mod density;
@@ -62,10 +63,12 @@ pub mod rng;
 pub mod simulation;
 pub mod timing;
 
+pub use air_resistance::AirResistancePass;
 pub use boundary::Boundary;
 pub use builder::{BuildError, FluidBlock, SimulationBuilder, Solid};
 pub use domain::Domain;
 pub use error::StepError;
+pub use force::surface_tension::{self, SurfaceTensionConfig, SurfaceTensionModel};
 pub use kernel::{Kernel, KernelKind};
 pub use math::{Real, Vec3};
 pub use params::{

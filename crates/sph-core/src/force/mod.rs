@@ -2,6 +2,7 @@
 //! one pass over the neighbour lists. The pair terms live in their own modules.
 
 mod pressure;
+pub mod surface_tension;
 mod viscosity;
 
 use crate::boundary::Boundary;

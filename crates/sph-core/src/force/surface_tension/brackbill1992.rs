@@ -1,0 +1,59 @@
+//! Continuum surface force (CSF) of Brackbill, Kothe & Zemach 1992 (J. Comput. Phys. 100,
+//! pp. 335-354, eq 17), in the SPH form of Morris 2000 (Int. J. Numer. Meth. Fluids 33,
+//! pp. 333-353): `f_i = sigma kappa_i n_i` with `kappa_i = -div(n_i / |n_i|)` computed by the
+//! colour-field pass, `n_i = grad c`; a force density (N/m^3), the acceleration is
+//! `f_i / rho_i`.
+//!
+//! **Free-surface factor.** In a two-phase CSF the smoothed colour step spreads `|grad c|`
+//! over both sides of the interface and `int |grad c| dn = 1`, so the force integrates to the
+//! Laplace jump `sigma kappa`. With only liquid particles the force is sampled on the liquid
+//! half of that layer only, which holds half the integral; the force is therefore doubled
+//! ([`FREE_SURFACE_FACTOR`]). Without it a resting drop of radius `R` measured an interior
+//! pressure of 0.9 `sigma/R` instead of `2 sigma/R` (`R/s = 6`, support 2.5 s).
+//!
+//! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
+//! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
+//! truncation rather than by the geometry; the divergence of the unit normal is not.
+//!
+//! [MCG03]: Müller, Charypar, Gross 2003, SCA '03, eq 19.
+
+use super::colour::ColourColumns;
+use crate::math::{Real, Vec3};
+use crate::particles::Particles;
+use crate::pass::{Force, StepContext};
+use rayon::prelude::*;
+
+/// The factor on the single-phase CSF force (see the module docs).
+pub const FREE_SURFACE_FACTOR: Real = 2.0;
+
+/// Name in the pipeline and timing report.
+pub const NAME: &str = "surface tension (brackbill1992)";
+
+/// CSF on the particles the colour-field pass flagged as surface.
+pub struct Brackbill1992Tension {
+    sigma: Real,
+    cols: ColourColumns,
+}
+
+impl Brackbill1992Tension {
+    /// Surface tension coefficient `sigma` (N/m), reading the colour field from `cols`.
+    pub fn new(sigma: Real, cols: ColourColumns) -> Self {
+        Self { sigma, cols }
+    }
+}
+
+impl Force for Brackbill1992Tension {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn apply(&mut self, _ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
+        let (cols, sigma, p) = (self.cols, FREE_SURFACE_FACTOR * self.sigma, &*p);
+        let kappa = p.column(cols.curvature);
+        acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+            if cols.is_surface(p, i) {
+                *a += cols.grad_of(p, i) * (sigma * kappa[i] / p.density[i]);
+            }
+        });
+    }
+}

@@ -1,0 +1,47 @@
+//! Surface tension of Müller, Charypar & Gross 2003 ([MCG03] §4.4, eq 19), the model the paper
+//! applies to its surface particles (§5, Algorithm 3 line 1).
+//!
+//! `f_i = -sigma lap(c_i) n_i / |n_i|` (a force density, N/m^3) on surface particles, so the
+//! acceleration is `f_i / rho_i`.
+//!
+//! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
+//! applications", SCA '03.
+
+use super::colour::ColourColumns;
+use crate::math::{Real, Vec3};
+use crate::particles::Particles;
+use crate::pass::{Force, StepContext};
+use rayon::prelude::*;
+
+/// Name in the pipeline and timing report.
+pub const NAME: &str = "surface tension (mueller2003)";
+
+/// [MCG03] eq 19 on the particles the colour-field pass flagged as surface.
+pub struct Mueller2003Tension {
+    sigma: Real,
+    cols: ColourColumns,
+}
+
+impl Mueller2003Tension {
+    /// Surface tension coefficient `sigma` (N/m), reading the colour field from `cols`.
+    pub fn new(sigma: Real, cols: ColourColumns) -> Self {
+        Self { sigma, cols }
+    }
+}
+
+impl Force for Mueller2003Tension {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn apply(&mut self, _ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
+        let (cols, sigma, p) = (self.cols, self.sigma, &*p);
+        let lap = p.column(cols.laplacian);
+        acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+            if cols.is_surface(p, i) {
+                let n = cols.grad_of(p, i);
+                *a += n * (-sigma * lap[i] / (n.length() * p.density[i]));
+            }
+        });
+    }
+}

@@ -1,0 +1,163 @@
+//! Scene helpers shared by the surface-tension tests.
+#![allow(dead_code)]
+
+use sph_core::{
+    Domain, FluidBlock, Layer, NegativePressure, Particles, Real, SimParams, Simulation,
+    SimulationBuilder, TimeStepping, Vec3,
+};
+
+/// Zero-gravity parameters in a box `[-half, half]^3`, nondimensional fluid (rho0 = 1).
+pub fn zero_g_params(half: Real, spacing: Real, c0: Real) -> SimParams {
+    let mut p = SimParams::new(Domain::new(Vec3::splat(-half), Vec3::splat(half)), spacing);
+    p.gravity = Vec3::ZERO;
+    p.fluid.rest_density = 1.0;
+    p.fluid.speed_of_sound = c0;
+    p.fluid.negative_pressure = NegativePressure::Clamp;
+    p.time_stepping = TimeStepping::Adaptive {
+        cfl: 0.4,
+        max_dt: 1e-2,
+    };
+    p
+}
+
+/// A lattice cube `[-k s, k s]^3` (2k particles a side, symmetric about the origin).
+pub fn cube(params: SimParams, k: u32) -> Simulation {
+    let a = k as Real * params.spacing;
+    SimulationBuilder::new(params)
+        .fluid_block(FluidBlock {
+            min: Vec3::splat(-a),
+            max: Vec3::splat(a),
+            layer: Layer::Large,
+            velocity: Vec3::ZERO,
+            material: 0,
+        })
+        .build()
+        .expect("cube scene builds")
+}
+
+/// A lattice sphere of radius `r_cut` (cubic-symmetric about the origin), then stretched
+/// volume-preservingly: `z * (1 + eps)`, `x, y / sqrt(1 + eps)`.
+pub fn stretched_drop(params: SimParams, r_cut: Real, eps: Real) -> Simulation {
+    let k = (r_cut / params.spacing).ceil() as u32 + 1;
+    let mut sim = cube(params, k);
+    let p = sim.particles_mut();
+    let keep: Vec<bool> = p.x.iter().map(|x| x.length() < r_cut).collect();
+    p.retain(&keep);
+    let sx = 1.0 / (1.0 + eps).sqrt();
+    for x in &mut p.x {
+        *x = Vec3::new(x.x * sx, x.y * sx, x.z * (1.0 + eps));
+    }
+    sim
+}
+
+/// Centroid of the particle cloud (mass-weighted).
+pub fn centroid(p: &Particles) -> Vec3 {
+    let m = p.total_mass();
+    sph_core::reduce::sum_vec(p.len(), |i| p.x[i] * p.mass[i]) / m
+}
+
+/// Second moments `<(x-c)_a (x-c)_b>` (mass-weighted), row-major 3x3.
+pub fn second_moments(p: &Particles) -> [[Real; 3]; 3] {
+    let c = centroid(p);
+    let m = p.total_mass();
+    let mut s = [[0.0; 3]; 3];
+    for (a, row) in s.iter_mut().enumerate() {
+        for (b, e) in row.iter_mut().enumerate() {
+            *e = sph_core::reduce::sum_idx(p.len(), |i| {
+                let d = p.x[i] - c;
+                p.mass[i] * d[a] * d[b]
+            }) / m;
+        }
+    }
+    s
+}
+
+/// Eigenvalues of a symmetric 3x3 matrix (Jacobi rotations), ascending.
+pub fn sym_eigen(mut a: [[Real; 3]; 3]) -> [Real; 3] {
+    for _ in 0..50 {
+        let (mut p, mut q, mut big) = (0, 1, 0.0);
+        for i in 0..3 {
+            for j in i + 1..3 {
+                if a[i][j].abs() > big {
+                    big = a[i][j].abs();
+                    p = i;
+                    q = j;
+                }
+            }
+        }
+        if big < 1e-15 {
+            break;
+        }
+        let theta = 0.5 * (2.0 * a[p][q]).atan2(a[q][q] - a[p][p]);
+        let (c, s) = (theta.cos(), theta.sin());
+        let mut r = [[0.0; 3]; 3];
+        for (i, row) in r.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        r[p][p] = c;
+        r[q][q] = c;
+        r[p][q] = s;
+        r[q][p] = -s;
+        // a <- r^T a r
+        let mut t = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                t[i][j] = (0..3).map(|k| a[i][k] * r[k][j]).sum();
+            }
+        }
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] = (0..3).map(|k| r[k][i] * t[k][j]).sum();
+            }
+        }
+    }
+    let mut e = [a[0][0], a[1][1], a[2][2]];
+    e.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    e
+}
+
+/// `sqrt(lambda_min / lambda_max)` of the second-moment tensor: the ratio of the smallest to
+/// the largest principal axis. 1 for a sphere, but also for a cube (same moments on each
+/// axis), so it only detects elongation.
+pub fn principal_axis_ratio(p: &Particles) -> Real {
+    let e = sym_eigen(second_moments(p));
+    (e[0] / e[2]).sqrt()
+}
+
+/// Directions on a Fibonacci sphere.
+pub fn directions(n: usize) -> Vec<Vec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as Real + 0.5) / n as Real;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as Real;
+            Vec3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
+}
+
+/// Sphericity by the support function: `min_d h(d) / max_d h(d)` over 200 directions, with
+/// `h(d) = max_i (x_i - c) . d`. 1 for a ball, 1/sqrt(3) = 0.577 for a cube.
+pub fn support_sphericity(p: &Particles) -> Real {
+    let c = centroid(p);
+    let hs: Vec<Real> = directions(200)
+        .iter()
+        .map(|d| p.x.iter().map(|x| (*x - c).dot(*d)).fold(Real::MIN, Real::max))
+        .collect();
+    let lo = hs.iter().cloned().fold(Real::MAX, Real::min);
+    let hi = hs.iter().cloned().fold(Real::MIN, Real::max);
+    lo / hi
+}
+
+/// Times of the zero crossings of a sampled signal (linear interpolation).
+pub fn zero_crossings(t: &[Real], q: &[Real]) -> Vec<Real> {
+    let mut out = Vec::new();
+    for k in 1..q.len() {
+        if (q[k - 1] < 0.0) != (q[k] < 0.0) {
+            let f = q[k - 1] / (q[k - 1] - q[k]);
+            out.push(t[k - 1] + f * (t[k] - t[k - 1]));
+        }
+    }
+    out
+}
