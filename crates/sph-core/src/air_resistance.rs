@@ -67,7 +67,9 @@ impl Pass for AirResistancePass {
                 None => crate::Vec3::ZERO,
             })
             .collect();
-        p.v.par_iter_mut().zip(dv.par_iter()).for_each(|(v, d)| *v += *d);
+        p.v.par_iter_mut()
+            .zip(dv.par_iter())
+            .for_each(|(v, d)| *v += *d);
         Ok(PassOutcome::default())
     }
 }

@@ -11,7 +11,10 @@ fn no_table_no_colour_field() {
     let mut sim = cube(zero_g_params(1.0, 0.1, 10.0), 3);
     let pipe = sim.pipeline();
     assert!(!pipe.contains(&COLOUR_FIELD), "{pipe:?}");
-    assert!(!pipe.iter().any(|n| n.starts_with("surface tension")), "{pipe:?}");
+    assert!(
+        !pipe.iter().any(|n| n.starts_with("surface tension")),
+        "{pipe:?}"
+    );
     assert!(!pipe.contains(&sph_core::air_resistance::AIR_RESISTANCE));
     sim.step().unwrap();
     assert!(sim.particles().find_column("colour").is_none());
@@ -32,11 +35,18 @@ fn table_builds_and_times_every_part() {
         let pos = |n: &str| pipe.iter().position(|p| *p == n).unwrap();
         // Algorithm 2: surface (line 1) before density, air resistance (line 7) before advection.
         assert!(pos(COLOUR_FIELD) < pos("density + pressure"), "{pipe:?}");
-        assert!(pos(model.force_name()) > pos("pressure + viscosity"), "{pipe:?}");
+        assert!(
+            pos(model.force_name()) > pos("pressure + viscosity"),
+            "{pipe:?}"
+        );
         assert!(pos(sph_core::air_resistance::AIR_RESISTANCE) < pos("integration"));
         sim.step().unwrap();
         for name in [COLOUR_FIELD, model.force_name(), "air resistance"] {
-            assert!(sim.timings().ran(name), "{name} missing from\n{}", sim.timings().table());
+            assert!(
+                sim.timings().ran(name),
+                "{name} missing from\n{}",
+                sim.timings().table()
+            );
         }
         let _ = AirResistancePass::delta_v; // public API
     }

@@ -143,7 +143,11 @@ pub fn support_sphericity(p: &Particles) -> Real {
     let c = centroid(p);
     let hs: Vec<Real> = directions(200)
         .iter()
-        .map(|d| p.x.iter().map(|x| (*x - c).dot(*d)).fold(Real::MIN, Real::max))
+        .map(|d| {
+            p.x.iter()
+                .map(|x| (*x - c).dot(*d))
+                .fold(Real::MIN, Real::max)
+        })
         .collect();
     let lo = hs.iter().cloned().fold(Real::MAX, Real::min);
     let hi = hs.iter().cloned().fold(Real::MIN, Real::max);

@@ -419,7 +419,10 @@ mod tests {
                     4.0 * PI * r * r * k.true_lap(r) * dr
                 })
                 .sum();
-            assert!(integral.abs() < 1e-5 * k.w_zero() * h, "int lap W = {integral}");
+            assert!(
+                integral.abs() < 1e-5 * k.w_zero() * h,
+                "int lap W = {integral}"
+            );
         }
     }
 
