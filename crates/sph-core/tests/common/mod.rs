@@ -3,7 +3,8 @@
 #![allow(dead_code)]
 
 use sph_core::{
-    Domain, FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3,
+    Domain, FluidBlock, Layer, NegativePressure, Particles, Real, SimParams, Simulation,
+    SimulationBuilder, Solid, TimeStepping, Vec3,
 };
 use std::path::PathBuf;
 
