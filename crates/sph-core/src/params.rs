@@ -103,6 +103,11 @@ pub struct SimParams {
     pub fluid: FluidParams,
     /// Body acceleration (m/s^2).
     pub gravity: Vec3,
+    /// Body forces are ramped in smoothly over this time (s, 0 = applied at once), as the
+    /// `tdamp` of pysph's WCSPH scheme: `g(t) = g (sin((t/T - 1/2) pi) + 1) / 2` for `t < T`.
+    /// Starting a resting column with full gravity launches an acoustic wave that weakly
+    /// compressible SPH damps only slowly.
+    pub gravity_ramp: Real,
     /// Lattice spacing of Large particles `s_L` (m); the mass is `rho0 / sum_j W` over that
     /// lattice (about `rho0 s_L^3`, see [`crate::kernel::lattice_sum`]).
     pub spacing: Real,
@@ -174,6 +179,7 @@ impl SimParams {
             kernel: KernelKind::default(),
             fluid: FluidParams::water(),
             gravity: Vec3::new(0.0, 0.0, -9.81),
+            gravity_ramp: 0.0,
             spacing,
             support_factor: 2.0,
             split_count: 3,
@@ -230,6 +236,7 @@ impl SimParams {
                 "must be finite",
             ));
         }
+        non_negative("gravity_ramp", self.gravity_ramp)?;
         match self.time_stepping {
             TimeStepping::Fixed(dt) => positive("time.dt", dt)?,
             TimeStepping::Adaptive { cfl, max_dt } => {
@@ -246,6 +253,16 @@ impl SimParams {
         }
         positive("time.cfl_limit", self.cfl_limit)?;
         Ok(())
+    }
+
+    /// Body acceleration at time `t`, with the ramp applied.
+    pub fn gravity_at(&self, t: Real) -> Vec3 {
+        if t >= self.gravity_ramp {
+            self.gravity
+        } else {
+            let s = ((t / self.gravity_ramp - 0.5) * crate::math::PI).sin();
+            self.gravity * (0.5 * (s + 1.0))
+        }
     }
 
     /// Per-layer constants.

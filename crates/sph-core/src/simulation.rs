@@ -382,7 +382,7 @@ impl Simulation {
             let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
             with_kernel!(kernel, K => {
                 let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity, clamp, &self.wall_to_fluid, &self.particles);
+                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity_at(self.time), clamp, &self.wall_to_fluid, &self.particles);
             });
             self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
         }
@@ -404,7 +404,7 @@ impl Simulation {
         let t = Instant::now();
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            internal_forces(&k, &self.params, &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
         if !self.forces.is_empty() {

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 pub(crate) fn internal_forces<K: Kernel>(
     k: &[K; 2],
     params: &SimParams,
+    gravity: Vec3,
     nb: &NeighborLists,
     boundary: &Boundary,
     bnb: &NeighborLists,
@@ -33,7 +34,7 @@ pub(crate) fn internal_forces<K: Kernel>(
         f.artificial_viscosity,
         f.speed_of_sound,
         f.rest_density,
-        params.gravity,
+        gravity,
     );
     let (x, v, mass, rho, pres, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.pressure, &p.layer);
     p.a.par_iter_mut().enumerate().for_each(|(i, a)| {

@@ -72,6 +72,7 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
     p.gravity = Vec3::new(0.0, 0.0, -1.0);
     p.fluid.speed_of_sound = 10.0 * depth.sqrt();
     p.fluid.artificial_viscosity = 0.1;
+    p.gravity_ramp = 2.0 * (depth / 1.0).sqrt();
     let mut b = SimulationBuilder::new(p).solid(Solid::Tank {
         min: Vec3::ZERO,
         max: Vec3::new(width, slab, depth * 1.4),
@@ -271,4 +272,76 @@ pub fn zero_crossings(t: &[Real], q: &[Real]) -> Vec<Real> {
         }
     }
     out
+}
+
+/// Column width of Martin & Moyce (1952), `a = 2.25 in` (m).
+pub const MM_A: Real = 0.05715;
+
+/// The Martin & Moyce (1952) dam break, `n^2 = 2`: a column `a` wide and `2a` high at the
+/// left wall of an open tank `tank_len` long, as a thin slab periodic in y (4 spacings
+/// thick), `across` particles across the column width. `c0 = 10 sqrt(2 g H)`.
+pub fn martin_moyce(across: usize, tank_len: Real) -> SimParams {
+    let s = MM_A / across as Real;
+    let slab = 4.0 * s;
+    let wall = 3.0 * s;
+    let domain = Domain::new(Vec3::new(-wall, 0.0, -wall), Vec3::new(tank_len + wall, slab, 3.0 * MM_A))
+        .with_periodic([false, true, false]);
+    let mut p = SimParams::new(domain, s);
+    p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 2.0 * MM_A).sqrt();
+    p.fluid.viscosity = 1e-3;
+    p.fluid.artificial_viscosity = 0.02;
+    p
+}
+
+/// Builds the Martin & Moyce scene from its parameters.
+pub fn martin_moyce_sim(p: SimParams, tank_len: Real) -> Simulation {
+    let slab = p.domain.max.y;
+    SimulationBuilder::new(p)
+        .fluid_block(FluidBlock {
+            min: Vec3::ZERO,
+            max: Vec3::new(MM_A, slab, 2.0 * MM_A),
+            layer: Layer::Large,
+            velocity: Vec3::ZERO,
+            material: 0,
+        })
+        .solid(Solid::Tank {
+            min: Vec3::ZERO,
+            max: Vec3::new(tank_len, slab, 2.5 * MM_A),
+            open_top: true,
+        })
+        .build()
+        .expect("Martin & Moyce scene builds")
+}
+
+/// The surge front: the largest x of a fluid particle with at least `min_neighbors` fluid
+/// neighbours in the last step's lists, so isolated droplets ahead of the front do not count.
+pub fn surge_front(sim: &Simulation, min_neighbors: usize) -> Real {
+    let p = sim.particles();
+    let nb = sim.neighbor_lists();
+    (0..p.len())
+        .filter(|&i| nb.len() == p.len() && nb.of(i).len() >= min_neighbors)
+        .map(|i| p.x[i].x)
+        .fold(0.0, Real::max)
+}
+
+/// Runs a dam break to `T = t_max` (T = t sqrt(2g/a)) and returns (T, Z = front/a) samples.
+pub fn surge_history(sim: &mut Simulation, t_max: Real, samples: usize) -> Vec<(Real, Real)> {
+    let scale = (2.0 * 9.81 / MM_A).sqrt();
+    let mut out = vec![(0.0, 1.0)];
+    for k in 1..=samples {
+        let t = t_max * k as Real / samples as Real / scale;
+        sim.run_until(t).expect("dam break stays stable");
+        out.push((sim.time() * scale, surge_front(sim, 5) / MM_A));
+    }
+    out
+}
+
+/// Mean relative error of a simulated surge history against Martin & Moyce's tabulated front
+/// (`shared/refdata/martin_moyce_1952_surge_front_n2_2_a2.25in_table.csv`) for `T <= t_max`.
+pub fn surge_error(history: &[(Real, Real)], t_max: Real) -> Real {
+    let (_, rows) = read_csv("martin_moyce_1952_surge_front_n2_2_a2.25in_table.csv");
+    let ts: Vec<Real> = history.iter().map(|h| h.0).collect();
+    let zs: Vec<Real> = history.iter().map(|h| h.1).collect();
+    let pts: Vec<&Vec<Real>> = rows.iter().filter(|r| r[0] <= t_max).collect();
+    pts.iter().map(|r| (interp(&ts, &zs, r[0]) - r[1]).abs() / r[1]).sum::<Real>() / pts.len() as Real
 }
