@@ -1,0 +1,17 @@
+//! # sph-cli
+//!
+//! The library behind the `sph` command, for apps that load the same scenes:
+//!
+//! - [`scene`]: TOML scene files → raw [`scene::SceneFile`] → validated [`scene::Scene`] →
+//!   [`sph_core::Simulation`]. Every error names the key, the value and the allowed range.
+//! - [`recording`]: MCAP recordings that Foxglove opens: [`recording::McapSink`] streams
+//!   `foxglove.PointCloud` frames and JSON stats, [`recording::Recording`] reads them back.
+//! - [`runner`]: the step loop that writes one frame every `1/frame_rate` simulated seconds
+//!   and stops cleanly on instability or interruption.
+
+#![warn(missing_docs)]
+
+pub mod scene;
+
+/// The program version stored in recordings.
+pub const VERSION: &str = concat!("sph ", env!("CARGO_PKG_VERSION"));

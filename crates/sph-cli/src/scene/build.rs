@@ -1,0 +1,124 @@
+//! [`Scene`] → [`Simulation`].
+
+use super::{FluidShape, Scene, SceneError};
+use sph_core::{BuildError, FluidBlock, Simulation, SimulationBuilder};
+
+impl Scene {
+    /// Builds the simulation with every pass the scene configures.
+    ///
+    /// Fails with [`SceneError::Unavailable`] while the scene has an `[adaptivity]` or
+    /// `[surface_tension]` table (see [`build_optional_passes`]).
+    pub fn build(&self) -> Result<Simulation, SceneError> {
+        let mut sim = self.build_core()?;
+        build_optional_passes(self, &mut sim)?;
+        for f in &self.output.fields {
+            if let Some(col) = f.pass_column()
+                && sim.particles().find_column(col).is_none()
+            {
+                return Err(SceneError::Unavailable(format!(
+                    "output field \"{}\" needs the particle column `{col}`, which no built pass provides",
+                    f.name()
+                )));
+            }
+        }
+        Ok(sim)
+    }
+
+    /// Builds the solver part only: particles, boundaries and the built-in passes, without
+    /// the optional `[adaptivity]` and `[surface_tension]` passes. `sph check` uses it to
+    /// count particles for every scene.
+    pub fn build_core(&self) -> Result<Simulation, SceneError> {
+        let mut b = SimulationBuilder::new(self.params.clone()).jitter(self.jitter, self.seed);
+        for r in &self.fluid {
+            let (min, max) = r.shape.bounds();
+            b = b.fluid_block(FluidBlock {
+                min,
+                max,
+                layer: r.layer,
+                velocity: r.velocity,
+                material: 0,
+            });
+        }
+        for s in &self.solids {
+            b = b.solid(s.solid);
+        }
+        let mut sim = b.build().map_err(|e| self.build_error(e))?;
+        self.shape_particles(&mut sim);
+        Ok(sim)
+    }
+
+    /// Trims spheres out of their bounding boxes and adds initial velocity fields.
+    ///
+    /// The builder pushes block after block in lattice order and nothing has reordered the
+    /// store yet, so region `i` owns the next `lattice(bounds_i).len()` particles.
+    fn shape_particles(&self, sim: &mut Simulation) {
+        let needs_work = self
+            .fluid
+            .iter()
+            .any(|r| matches!(r.shape, FluidShape::Sphere { .. }) || r.taylor_green.is_some());
+        if !needs_work {
+            return;
+        }
+        let layers = *sim.layers();
+        let p = sim.particles_mut();
+        let mut keep = Vec::with_capacity(p.len());
+        let mut k = 0;
+        for r in &self.fluid {
+            let (min, max) = r.shape.bounds();
+            for lattice_point in SimulationBuilder::lattice(min, max, layers.spacing[r.layer.index()]) {
+                keep.push(r.shape.contains(lattice_point));
+                if let Some(tg) = r.taylor_green {
+                    p.v[k] = r.velocity + tg.velocity(p.x[k]);
+                }
+                k += 1;
+            }
+        }
+        debug_assert_eq!(k, p.len(), "regions own every particle");
+        if keep.iter().any(|k| !k) {
+            p.retain(&keep);
+        }
+    }
+
+    /// Names the scene objects in a solver error.
+    fn build_error(&self, e: BuildError) -> SceneError {
+        let region = |i: usize| self.fluid.get(i).map_or("a fluid region", |r| r.name.as_str());
+        let solid = |i: usize| self.solids.get(i).map_or("a solid", |s| s.name.as_str());
+        SceneError::Build(match e {
+            BuildError::FluidOverlapsSolid { block, solid: s, count } => format!(
+                "{} overlaps {}: {count} of its particles lie inside the solid (for a sphere, its bounding box is checked)",
+                region(block),
+                solid(s)
+            ),
+            BuildError::FluidOutsideDomain { block, .. } => {
+                format!("{} extends outside the domain", region(block))
+            }
+            BuildError::SolidOutsideDomain { solid: s, thickness } => format!(
+                "the walls of {} are {thickness} m thick and reach outside the domain; enlarge the domain by that much",
+                solid(s)
+            ),
+            other => other.to_string(),
+        })
+    }
+}
+
+/// Builds the optional passes of `[adaptivity]` and `[surface_tension]` into `sim`.
+///
+/// **Not wired yet:** the refinement (sph-wavelet) and surface-tension passes are being built
+/// on other branches. Until they are merged this returns [`SceneError::Unavailable`] when
+/// either table is present, so a scene never runs silently without the physics it asks for.
+/// The tables themselves are parsed and validated ([`super::Adaptivity`],
+/// [`super::SurfaceTension`]) and `sph check` lists the passes they enable.
+pub fn build_optional_passes(scene: &Scene, _sim: &mut Simulation) -> Result<(), SceneError> {
+    if scene.adaptivity.is_some() {
+        return Err(SceneError::Unavailable(
+            "adaptivity is not available in this build yet: remove the [adaptivity] table to run this scene".into(),
+        ));
+    }
+    if scene.surface_tension.is_some() {
+        return Err(SceneError::Unavailable(
+            "surface tension is not available in this build yet: remove the [surface_tension] table to run this scene".into(),
+        ));
+    }
+    Ok(())
+}
+

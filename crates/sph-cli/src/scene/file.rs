@@ -1,0 +1,308 @@
+/*!
+The raw scene file: serde structs that mirror the TOML one to one (ripgrep's `LowArgs`).
+
+Filling these in checks only the syntax, the key names and the value types. Every struct has
+`#[serde(deny_unknown_fields)]`, so a misspelt key is an error rather than a silent default.
+Ranges and relations between values are checked when a [`SceneFile`] becomes a
+[`Scene`](super::Scene). The meaning, unit, default and range of every key are listed in
+`scenes/README.md`.
+*/
+
+use serde::Deserialize;
+
+/// A vector in a scene file: `[x, y, z]`.
+pub type Vec3File = [f64; 3];
+
+/// The whole scene file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Free text shown by `sph check` and `sph inspect`.
+    pub description: Option<String>,
+    /// Seed of every random choice (lattice jitter, split placement). Default 0.
+    pub seed: Option<u64>,
+    /// `[domain]`.
+    pub domain: DomainFile,
+    /// `[fluid]` with its `[[fluid.box]]` and `[[fluid.sphere]]` shapes.
+    pub fluid: FluidFile,
+    /// `[solid]` with its `[[solid.tank]]` and `[[solid.box]]` solids.
+    #[serde(default)]
+    pub solid: SolidFile,
+    /// `[time]`.
+    #[serde(default)]
+    pub time: TimeFile,
+    /// `[adaptivity]`: absent means no refinement pass is built.
+    pub adaptivity: Option<AdaptivityFile>,
+    /// `[surface_tension]`: absent means no surface-tension pass is built.
+    pub surface_tension: Option<SurfaceTensionFile>,
+    /// `[output]`.
+    #[serde(default)]
+    pub output: OutputFile,
+}
+
+/// `[domain]`: the simulation box.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainFile {
+    /// Lower corner (m).
+    pub min: Vec3File,
+    /// Upper corner (m).
+    pub max: Vec3File,
+    /// Periodicity of x, y, z (default none).
+    #[serde(default)]
+    pub periodic: [bool; 3],
+}
+
+/// Kernel names of the scene file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelName {
+    /// The paper's trio of Müller et al. 2003.
+    Mueller2003,
+    /// Cubic B-spline.
+    CubicSpline,
+    /// Wendland C2.
+    WendlandC2,
+}
+
+/// Treatment of negative pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativePressureName {
+    /// `p = max(p, 0)`.
+    Clamp,
+    /// Negative pressures are kept.
+    Keep,
+}
+
+/// Two-scale form of the force sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FormName {
+    /// Momentum-conserving form.
+    Conservative,
+    /// Eqs 14 and 15 as printed.
+    Paper,
+}
+
+/// Particle layer names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LayerName {
+    /// Coarse particles.
+    #[default]
+    Large,
+    /// Fine particles.
+    Small,
+}
+
+/// `[fluid]`: material, discretisation and the fluid shapes.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidFile {
+    /// Lattice spacing of Large particles (m). Required.
+    pub spacing: f64,
+    /// Smoothing kernel (default `cubic_spline`).
+    pub kernel: Option<KernelName>,
+    /// Support radius over spacing (default 2).
+    pub support_factor: Option<f64>,
+    /// Rest density (kg/m^3, default 1000).
+    pub rest_density: Option<f64>,
+    /// Dynamic viscosity (Pa s, default 0).
+    pub viscosity: Option<f64>,
+    /// Monaghan artificial viscosity alpha (default 0.02).
+    pub artificial_viscosity: Option<f64>,
+    /// Numerical speed of sound (m/s). Exclusive with `stiffness`.
+    pub speed_of_sound: Option<f64>,
+    /// Tait stiffness B (Pa). Exclusive with `speed_of_sound`.
+    pub stiffness: Option<f64>,
+    /// `clamp` (default) or `keep`.
+    pub negative_pressure: Option<NegativePressureName>,
+    /// `conservative` (default) or `paper`.
+    pub form: Option<FormName>,
+    /// Random displacement of lattice points, as a fraction of the spacing (default 0).
+    pub jitter: Option<f64>,
+    /// Body acceleration (m/s^2, default `[0, 0, -9.81]`).
+    pub gravity: Option<Vec3File>,
+    /// `[[fluid.box]]`.
+    #[serde(default, rename = "box")]
+    pub boxes: Vec<FluidBoxFile>,
+    /// `[[fluid.sphere]]`.
+    #[serde(default, rename = "sphere")]
+    pub spheres: Vec<FluidSphereFile>,
+}
+
+/// `[[fluid.box]]`: a box of fluid on a cubic lattice.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBoxFile {
+    /// Lower corner (m).
+    pub min: Vec3File,
+    /// Upper corner (m).
+    pub max: Vec3File,
+    /// Initial velocity (m/s, default zero).
+    pub velocity: Option<Vec3File>,
+    /// Layer of its particles (default `large`).
+    #[serde(default)]
+    pub layer: LayerName,
+    /// An initial Taylor–Green vortex added to `velocity`.
+    pub taylor_green: Option<TaylorGreenFile>,
+}
+
+/// `taylor_green = { amplitude, length }`: `u = U sin(kx) cos(ky)`, `v = -U cos(kx) sin(ky)`,
+/// `k = 2 pi / length`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaylorGreenFile {
+    /// Peak speed U (m/s).
+    pub amplitude: f64,
+    /// Wavelength (m); usually the periodic domain's edge.
+    pub length: f64,
+}
+
+/// `[[fluid.sphere]]`: a ball of fluid.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSphereFile {
+    /// Centre (m).
+    pub center: Vec3File,
+    /// Radius (m).
+    pub radius: f64,
+    /// Initial velocity (m/s, default zero).
+    pub velocity: Option<Vec3File>,
+    /// Layer of its particles (default `large`).
+    #[serde(default)]
+    pub layer: LayerName,
+}
+
+/// `[solid]`: boundaries sampled with boundary particles.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidFile {
+    /// `[[solid.tank]]`.
+    #[serde(default)]
+    pub tank: Vec<TankFile>,
+    /// `[[solid.box]]`.
+    #[serde(default, rename = "box")]
+    pub boxes: Vec<SolidBoxFile>,
+}
+
+/// `[[solid.tank]]`: walls around a box.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankFile {
+    /// Inner lower corner (m).
+    pub min: Vec3File,
+    /// Inner upper corner (m).
+    pub max: Vec3File,
+    /// Leave the +z face open (default true).
+    pub open_top: Option<bool>,
+}
+
+/// `[[solid.box]]`: a solid box obstacle.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidBoxFile {
+    /// Lower corner (m).
+    pub min: Vec3File,
+    /// Upper corner (m).
+    pub max: Vec3File,
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeFile {
+    /// A fixed step (s). Exclusive with `cfl`.
+    pub dt: Option<f64>,
+    /// CFL number of adaptive stepping (default 0.4 when `dt` is absent).
+    pub cfl: Option<f64>,
+    /// Largest adaptive step (s, default 0.01).
+    pub max_dt: Option<f64>,
+    /// A step whose CFL number exceeds this fails (default 1).
+    pub cfl_limit: Option<f64>,
+    /// Simulated time to run (s, default 1).
+    pub end_time: Option<f64>,
+    /// Frames written per simulated second (default 30).
+    pub frame_rate: Option<f64>,
+}
+
+/// Refinement criterion names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CriterionName {
+    /// Eqs 9-11 as printed.
+    Paper,
+    /// Galilean-invariant wavelet energy (the default).
+    Galilean,
+}
+
+/// `[adaptivity]` (SPEC §2-§3).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptivityFile {
+    /// Wavelet criterion (default `galilean`).
+    pub criterion: Option<CriterionName>,
+    /// Split when the wavelet energy exceeds this (J).
+    pub energy_split: Option<f64>,
+    /// Merge when the wavelet energy is below this (J).
+    pub energy_merge: Option<f64>,
+    /// Split threshold as a percentile of the energies of the step (0-100).
+    pub energy_split_percentile: Option<f64>,
+    /// Merge threshold as a percentile of the energies of the step (0-100).
+    pub energy_merge_percentile: Option<f64>,
+    /// Split when closer to the surface than this (m).
+    pub dist_split: f64,
+    /// Merge when farther from the surface than this (m).
+    pub dist_merge: f64,
+    /// Children per split (default 3).
+    pub split_count: Option<u32>,
+}
+
+/// `[surface_tension]` (SPEC §4).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceTensionFile {
+    /// Surface tension coefficient sigma (N/m).
+    pub sigma: f64,
+    /// Surface particles have a colour-field gradient above this (1/m).
+    pub threshold: f64,
+    /// Air resistance coefficient c_air (1/s, default 0).
+    pub air_resistance: Option<f64>,
+}
+
+/// Per-particle fields a recording can hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FieldName {
+    /// `|v|` (m/s).
+    Speed,
+    /// `vx`, `vy`, `vz` (m/s).
+    Velocity,
+    /// Density (kg/m^3).
+    Density,
+    /// Pressure (Pa).
+    Pressure,
+    /// 0 for Large, 1 for Small.
+    Layer,
+    /// Mass (kg).
+    Mass,
+    /// Particle id (exact below 2^24).
+    Id,
+    /// Material index.
+    Material,
+    /// Wavelet energy (J), from the adaptivity pass.
+    WaveletEnergy,
+    /// Distance to the surface (m), from the adaptivity pass.
+    SurfaceDistance,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputFile {
+    /// Recording path (default: the scene file's name with `.mcap`, in the current folder).
+    pub path: Option<String>,
+    /// Per-particle fields besides x, y, z (default speed, density, pressure, layer).
+    pub fields: Option<Vec<FieldName>>,
+}

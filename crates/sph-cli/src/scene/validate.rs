@@ -1,0 +1,530 @@
+//! [`SceneFile`] → [`Scene`]: every range and relation, checked once (ripgrep's `HiArgs`).
+//!
+//! Independent range checks are collected so that one `sph check` lists every bad value;
+//! checks that need valid values (shapes inside the domain, particle counts, the stability
+//! limit) run only once those pass.
+
+use super::estimate::{self, human_bytes};
+use super::file::*;
+use super::{
+    Adaptivity, Criterion, FieldError, FluidRegion, FluidShape, Output, Scene, SceneError,
+    SolidRegion, SurfaceTension, TaylorGreen, Threshold,
+};
+use sph_core::{
+    Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
+    TwoScaleForm, Vec3,
+};
+use std::fmt::Display;
+
+/// An allowed interval, printed the way the docs write it.
+#[derive(Clone, Copy)]
+struct Range {
+    lo: Real,
+    hi: Real,
+    lo_open: bool,
+    hi_open: bool,
+}
+
+impl Range {
+    const POSITIVE: Range = Range::new(0.0, Real::INFINITY, true, true);
+    const NON_NEGATIVE: Range = Range::new(0.0, Real::INFINITY, false, true);
+
+    const fn new(lo: Real, hi: Real, lo_open: bool, hi_open: bool) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open,
+            hi_open,
+        }
+    }
+
+    const fn closed(lo: Real, hi: Real) -> Self {
+        Self::new(lo, hi, false, false)
+    }
+
+    fn contains(&self, v: Real) -> bool {
+        v.is_finite()
+            && (if self.lo_open { v > self.lo } else { v >= self.lo })
+            && (if self.hi_open { v < self.hi } else { v <= self.hi })
+    }
+}
+
+impl Display for Range {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let hi = if self.hi.is_infinite() {
+            "inf".to_string()
+        } else {
+            self.hi.to_string()
+        };
+        write!(
+            f,
+            "must be a finite number in {}{}, {}{}",
+            if self.lo_open { '(' } else { '[' },
+            self.lo,
+            hi,
+            if self.hi_open { ')' } else { ']' }
+        )
+    }
+}
+
+/// Collects field errors.
+#[derive(Default)]
+struct Check {
+    errors: Vec<FieldError>,
+}
+
+impl Check {
+    fn fail(&mut self, field: impl Into<String>, value: impl Display, allowed: impl Into<String>) {
+        self.errors.push(FieldError {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        });
+    }
+
+    /// `v` when it lies in `range`; records an error otherwise.
+    fn range(&mut self, field: &str, v: Real, range: Range) -> Real {
+        if !range.contains(v) {
+            self.fail(field, v, range.to_string());
+        }
+        v
+    }
+
+    /// An optional value with a default.
+    fn opt(&mut self, field: &str, v: Option<Real>, default: Real, range: Range) -> Real {
+        v.map_or(default, |v| self.range(field, v, range))
+    }
+
+    fn vec(&mut self, field: &str, v: Vec3File) -> Vec3 {
+        if v.iter().any(|c| !c.is_finite()) {
+            self.fail(field, fmt_vec(v), "every component must be a finite number");
+        }
+        Vec3::from_array(v)
+    }
+
+    /// A box with finite corners and `max > min` on every axis.
+    fn aabb(&mut self, field: &str, min: Vec3File, max: Vec3File) -> (Vec3, Vec3) {
+        let (lo, hi) = (self.vec(&format!("{field}.min"), min), self.vec(&format!("{field}.max"), max));
+        if lo.is_finite() && hi.is_finite() {
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                if hi[k] <= lo[k] {
+                    self.fail(
+                        format!("{field}.max"),
+                        fmt_vec(max),
+                        format!("must exceed min = {} on every axis ({axis} does not)", fmt_vec(min)),
+                    );
+                    break;
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    fn finish(&mut self) -> Result<(), SceneError> {
+        if self.errors.is_empty() {
+            Ok(())
+        } else {
+            Err(SceneError::Invalid(std::mem::take(&mut self.errors)))
+        }
+    }
+}
+
+fn fmt_vec(v: impl Into<[Real; 3]>) -> String {
+    let v = v.into();
+    format!("[{}, {}, {}]", v[0], v[1], v[2])
+}
+
+fn layer(l: LayerName) -> Layer {
+    match l {
+        LayerName::Large => Layer::Large,
+        LayerName::Small => Layer::Small,
+    }
+}
+
+fn inside(domain: &Domain, min: Vec3, max: Vec3) -> bool {
+    (0..3).all(|k| min[k] >= domain.min[k] - 1e-12 && max[k] <= domain.max[k] + 1e-12)
+}
+
+fn overlap(a: &FluidShape, b: &FluidShape) -> bool {
+    let closest = |min: Vec3, max: Vec3, c: Vec3| c.clamp(min, max);
+    match (*a, *b) {
+        (FluidShape::Box { min: a0, max: a1 }, FluidShape::Box { min: b0, max: b1 }) => {
+            (0..3).all(|k| a0[k] < b1[k] && b0[k] < a1[k])
+        }
+        (FluidShape::Sphere { center: c, radius: r }, FluidShape::Box { min, max })
+        | (FluidShape::Box { min, max }, FluidShape::Sphere { center: c, radius: r }) => {
+            (closest(min, max, c) - c).length() < r
+        }
+        (
+            FluidShape::Sphere { center: c0, radius: r0 },
+            FluidShape::Sphere { center: c1, radius: r1 },
+        ) => (c0 - c1).length() < r0 + r1,
+    }
+}
+
+/// Validates `file`.
+pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneError> {
+    let mut c = Check::default();
+
+    // [domain]
+    let (dmin, dmax) = c.aabb("domain", file.domain.min, file.domain.max);
+    let domain = Domain::new(dmin, dmax).with_periodic(file.domain.periodic);
+
+    // [fluid]
+    let f = &file.fluid;
+    let spacing = c.range("fluid.spacing", f.spacing, Range::POSITIVE);
+    let support_factor = c.opt("fluid.support_factor", f.support_factor, 2.0, Range::closed(1.0, 5.0));
+    let rest_density = c.opt("fluid.rest_density", f.rest_density, 1000.0, Range::new(0.0, 1e6, true, false));
+    let viscosity = c.opt("fluid.viscosity", f.viscosity, 0.0, Range::NON_NEGATIVE);
+    let alpha = c.opt("fluid.artificial_viscosity", f.artificial_viscosity, 0.02, Range::closed(0.0, 1.0));
+    let jitter = c.opt("fluid.jitter", f.jitter, 0.0, Range::closed(0.0, 0.5));
+    let gravity = c.vec("fluid.gravity", f.gravity.unwrap_or([0.0, 0.0, -9.81]));
+    if let Some(v) = f.speed_of_sound {
+        c.range("fluid.speed_of_sound", v, Range::POSITIVE);
+    }
+    if let Some(v) = f.stiffness {
+        c.range("fluid.stiffness", v, Range::POSITIVE);
+    }
+    if let (Some(a), Some(b)) = (f.speed_of_sound, f.stiffness) {
+        c.fail(
+            "fluid.stiffness",
+            b,
+            format!("set either fluid.speed_of_sound (here {a}) or fluid.stiffness, not both"),
+        );
+    }
+    if spacing.is_finite() && dmin.is_finite() && dmax.is_finite() {
+        let smallest = (dmax - dmin).min_element();
+        if spacing > smallest && smallest > 0.0 {
+            c.fail("fluid.spacing", spacing, format!("must be smaller than the domain's shortest edge, {smallest} m"));
+        }
+    }
+    let mut fluid = Vec::new();
+    for (i, b) in f.boxes.iter().enumerate() {
+        let name = format!("fluid.box[{i}]");
+        let (min, max) = c.aabb(&name, b.min, b.max);
+        let velocity = c.vec(&format!("{name}.velocity"), b.velocity.unwrap_or_default());
+        let taylor_green = b.taylor_green.as_ref().map(|tg| TaylorGreen {
+            amplitude: c.range(&format!("{name}.taylor_green.amplitude"), tg.amplitude, Range::NON_NEGATIVE),
+            length: c.range(&format!("{name}.taylor_green.length"), tg.length, Range::POSITIVE),
+        });
+        fluid.push(FluidRegion { name, shape: FluidShape::Box { min, max }, velocity, taylor_green, layer: layer(b.layer) });
+    }
+    for (i, s) in f.spheres.iter().enumerate() {
+        let name = format!("fluid.sphere[{i}]");
+        let center = c.vec(&format!("{name}.center"), s.center);
+        let radius = c.range(&format!("{name}.radius"), s.radius, Range::POSITIVE);
+        let velocity = c.vec(&format!("{name}.velocity"), s.velocity.unwrap_or_default());
+        fluid.push(FluidRegion { name, shape: FluidShape::Sphere { center, radius }, velocity, taylor_green: None, layer: layer(s.layer) });
+    }
+    if fluid.is_empty() {
+        c.fail("fluid", "no shapes", "the scene has no fluid: add a [[fluid.box]] or a [[fluid.sphere]]");
+    }
+
+    // [solid]
+    let mut solids = Vec::new();
+    for (i, t) in file.solid.tank.iter().enumerate() {
+        let name = format!("solid.tank[{i}]");
+        let (min, max) = c.aabb(&name, t.min, t.max);
+        solids.push(SolidRegion { name, solid: Solid::Tank { min, max, open_top: t.open_top.unwrap_or(true) } });
+    }
+    for (i, b) in file.solid.boxes.iter().enumerate() {
+        let name = format!("solid.box[{i}]");
+        let (min, max) = c.aabb(&name, b.min, b.max);
+        solids.push(SolidRegion { name, solid: Solid::Block { min, max } });
+    }
+
+    // [time]
+    let t = &file.time;
+    let cfl_limit = c.opt("time.cfl_limit", t.cfl_limit, 1.0, Range::new(0.0, 10.0, true, false));
+    let max_dt = c.opt("time.max_dt", t.max_dt, 1e-2, Range::POSITIVE);
+    let end_time = c.opt("time.end_time", t.end_time, 1.0, Range::POSITIVE);
+    let frame_rate = c.opt("time.frame_rate", t.frame_rate, 30.0, Range::new(0.0, 1e5, true, false));
+    let time_stepping = match (t.dt, t.cfl) {
+        (Some(dt), None) => TimeStepping::Fixed(c.range("time.dt", dt, Range::POSITIVE)),
+        (None, cfl) => TimeStepping::Adaptive {
+            cfl: c.opt("time.cfl", cfl, 0.4, Range::new(0.0, cfl_limit.max(0.0), true, false)),
+            max_dt,
+        },
+        (Some(dt), Some(cfl)) => {
+            c.fail("time.cfl", cfl, format!("set either time.dt (here {dt}, a fixed step) or time.cfl (adaptive steps), not both"));
+            TimeStepping::Fixed(dt)
+        }
+    };
+    if end_time.is_finite() && frame_rate.is_finite() && end_time * frame_rate > 1e6 {
+        c.fail("time.frame_rate", frame_rate, format!("{} frames over {end_time} s is more than the 1,000,000 a recording may hold", end_time * frame_rate));
+    }
+
+    // [adaptivity]
+    let adaptivity = file.adaptivity.as_ref().map(|a| {
+        let threshold = |c: &mut Check, what: &str, abs: Option<Real>, pct: Option<Real>| -> Threshold {
+            let (ka, kp) = (format!("adaptivity.energy_{what}"), format!("adaptivity.energy_{what}_percentile"));
+            match (abs, pct) {
+                (Some(v), None) => Threshold::Absolute(c.range(&ka, v, Range::NON_NEGATIVE)),
+                (None, Some(p)) => Threshold::Percentile(c.range(&kp, p, Range::new(0.0, 100.0, true, true))),
+                (None, None) => {
+                    c.fail(&ka, "missing", format!("set {ka} (J) or {kp} (0-100)"));
+                    Threshold::Absolute(0.0)
+                }
+                (Some(v), Some(_)) => {
+                    c.fail(&kp, v, format!("set either {ka} or {kp}, not both"));
+                    Threshold::Absolute(v)
+                }
+            }
+        };
+        let energy_split = threshold(&mut c, "split", a.energy_split, a.energy_split_percentile);
+        let energy_merge = threshold(&mut c, "merge", a.energy_merge, a.energy_merge_percentile);
+        match (energy_split, energy_merge) {
+            (Threshold::Absolute(s), Threshold::Absolute(m)) | (Threshold::Percentile(s), Threshold::Percentile(m)) if m >= s => {
+                c.fail("adaptivity.energy_merge", m, format!("must be below the split threshold {s} (hysteresis)"));
+            }
+            _ => {}
+        }
+        let dist_split = c.range("adaptivity.dist_split", a.dist_split, Range::NON_NEGATIVE);
+        let dist_merge = c.range("adaptivity.dist_merge", a.dist_merge, Range::POSITIVE);
+        if dist_merge <= dist_split {
+            c.fail("adaptivity.dist_merge", dist_merge, format!("must exceed adaptivity.dist_split = {dist_split} (hysteresis)"));
+        }
+        let split_count = a.split_count.unwrap_or(3);
+        if !(2..=64).contains(&split_count) {
+            c.fail("adaptivity.split_count", split_count, "must be an integer in [2, 64]");
+        }
+        Adaptivity {
+            criterion: a.criterion.map_or(Criterion::Galilean, Criterion::from),
+            energy_split,
+            energy_merge,
+            dist_split,
+            dist_merge,
+            split_count,
+        }
+    });
+
+    // [surface_tension]
+    let surface_tension = file.surface_tension.as_ref().map(|s| SurfaceTension {
+        sigma: c.range("surface_tension.sigma", s.sigma, Range::NON_NEGATIVE),
+        threshold: c.range("surface_tension.threshold", s.threshold, Range::POSITIVE),
+        air_resistance: c.opt("surface_tension.air_resistance", s.air_resistance, 0.0, Range::NON_NEGATIVE),
+    });
+
+    // [output]
+    let fields = file.output.fields.clone().unwrap_or_else(|| {
+        vec![FieldName::Speed, FieldName::Density, FieldName::Pressure, FieldName::Layer]
+    });
+    for (i, f) in fields.iter().enumerate() {
+        if fields[..i].contains(f) {
+            c.fail(format!("output.fields[{i}]"), format!("\"{}\"", f.name()), "is listed twice");
+        }
+        if f.pass_column().is_some() && adaptivity.is_none() {
+            c.fail(format!("output.fields[{i}]"), format!("\"{}\"", f.name()), "needs the [adaptivity] table (no pass computes it otherwise)");
+        }
+    }
+    if file.output.path.as_deref().is_some_and(|p| p.trim().is_empty()) {
+        c.fail("output.path", "\"\"", "must not be empty");
+    }
+    let output = Output { path: file.output.path.as_ref().map(Into::into), fields };
+    c.finish()?;
+
+    // Relations between valid values.
+    for r in &fluid {
+        let (min, max) = r.shape.bounds();
+        if !inside(&domain, min, max) {
+            c.fail(&r.name, format!("{} .. {}", fmt_vec(min), fmt_vec(max)), format!("must lie inside the domain {} .. {}", fmt_vec(dmin), fmt_vec(dmax)));
+        }
+    }
+    for (i, a) in fluid.iter().enumerate() {
+        if let Some(b) = fluid[..i].iter().find(|b| overlap(&a.shape, &b.shape)) {
+            c.fail(&a.name, format!("{:?}", a.shape), format!("overlaps {}; fluid shapes must not overlap", b.name));
+        }
+    }
+    c.finish()?;
+
+    let split_count = adaptivity.map_or(3, |a| a.split_count);
+    let mut params = SimParams::new(domain, spacing);
+    params.kernel = match f.kernel.unwrap_or(KernelName::CubicSpline) {
+        KernelName::Mueller2003 => KernelKind::Mueller2003,
+        KernelName::CubicSpline => KernelKind::CubicSpline,
+        KernelName::WendlandC2 => KernelKind::WendlandC2,
+    };
+    params.support_factor = support_factor;
+    params.split_count = split_count;
+    params.gravity = gravity;
+    params.time_stepping = time_stepping;
+    params.cfl_limit = cfl_limit;
+    params.fluid.rest_density = rest_density;
+    params.fluid.viscosity = viscosity;
+    params.fluid.artificial_viscosity = alpha;
+    params.fluid.negative_pressure = match f.negative_pressure {
+        Some(NegativePressureName::Keep) => NegativePressure::Keep,
+        _ => NegativePressure::Clamp,
+    };
+    params.form = match f.form {
+        Some(FormName::Paper) => TwoScaleForm::Paper,
+        _ => TwoScaleForm::Conservative,
+    };
+
+    // Speed of sound: given, from the stiffness, or 10 x the expected top speed (SPEC §1).
+    let motion = Motion::of(&fluid, gravity);
+    let mut warnings = Vec::new();
+    params.fluid.speed_of_sound = match (f.speed_of_sound, f.stiffness) {
+        (Some(c0), _) => c0,
+        (None, Some(b)) => (7.0 * b / rest_density).sqrt(),
+        (None, None) if motion.top_speed > 0.0 => 10.0 * motion.top_speed,
+        (None, None) => {
+            return Err(SceneError::invalid(
+                "fluid.speed_of_sound",
+                "missing",
+                "cannot be derived: the scene has no gravity and no initial velocity; set fluid.speed_of_sound (m/s) or fluid.stiffness (Pa)",
+            ));
+        }
+    };
+    let given = match (f.speed_of_sound, f.stiffness) {
+        (Some(v), _) => Some(format!("fluid.speed_of_sound = {v} m/s")),
+        (None, Some(b)) => Some(format!("fluid.stiffness = {b} Pa (c0 = {:.4} m/s)", params.fluid.speed_of_sound)),
+        _ => None,
+    };
+    if let Some(given) = given {
+        warnings.extend(motion.compression_warning(&given, &params));
+    }
+
+    // The stability limit of a fixed step, at rest, at the smallest spacing that can occur.
+    let layers = params.layers();
+    let min_spacing = if adaptivity.is_some() || fluid.iter().any(|r| r.layer == Layer::Small) {
+        layers.spacing[1]
+    } else {
+        layers.spacing[0]
+    };
+    if let TimeStepping::Fixed(dt) = time_stepping {
+        let limit = params.stable_dt(cfl_limit, min_spacing, 0.0, gravity.length());
+        if dt > limit {
+            return Err(SceneError::invalid(
+                "time.dt",
+                dt,
+                format!(
+                    "exceeds the stability limit {limit:.3e} s (CFL: {cfl_limit} x spacing {min_spacing:.4} m / c0 {:.3} m/s; body force: 0.25 sqrt(s/|g|); viscous: 0.125 s^2 rho0/mu); allowed (0, {limit:.3e}]",
+                    params.fluid.speed_of_sound
+                ),
+            ));
+        }
+    }
+
+    params.validate().map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
+
+    // Memory, before anything is allocated.
+    let extra = adaptivity.map_or(0, |_| 3) + surface_tension.map_or(0, |_| 2);
+    let out_cols = 3 + output.fields.iter().map(|f| f.columns().len() as u64).sum::<u64>();
+    let est = estimate::estimate(&params, &fluid, &solids, extra, out_cols);
+    for (r, n) in fluid.iter().zip(&est.per_region) {
+        if *n == 0 {
+            return Err(SceneError::invalid(&r.name, format!("{:?}", r.shape), format!("holds no particle at spacing {} m; make it larger than one spacing", layers.spacing[r.layer.index()])));
+        }
+    }
+    let limit = estimate::system_memory();
+    if est.bytes > limit || est.fluid() + est.boundary > u32::MAX as u64 {
+        return Err(SceneError::invalid(
+            "fluid.spacing",
+            spacing,
+            format!(
+                "gives {} fluid and {} boundary particles, which need about {} bytes ({}); this machine has {} bytes ({}) and ids allow at most {} particles; use a larger spacing or smaller shapes",
+                est.fluid(), est.boundary, est.bytes, human_bytes(est.bytes), limit, human_bytes(limit), u32::MAX
+            ),
+        ));
+    }
+    if est.grid_cells > sph_core::grid::MAX_CELLS {
+        return Err(SceneError::invalid(
+            "domain",
+            format!("{} .. {}", fmt_vec(dmin), fmt_vec(dmax)),
+            format!("needs {} neighbour-grid cells at support {} m; at most {} are allowed: shrink the domain or enlarge fluid.spacing", est.grid_cells, layers.max_support(), sph_core::grid::MAX_CELLS),
+        ));
+    }
+
+    Ok(Scene {
+        description: file.description,
+        seed: file.seed.unwrap_or(0),
+        params,
+        fluid,
+        solids,
+        jitter,
+        end_time,
+        frame_rate,
+        adaptivity,
+        surface_tension,
+        output,
+        estimate: est,
+        warnings,
+        toml,
+    })
+}
+
+/// Scene-file path of a field that `SimParams::validate` names.
+fn core_field(field: &str) -> String {
+    match field {
+        "spacing" | "support_factor" | "gravity" => format!("fluid.{field}"),
+        "split_count" => "adaptivity.split_count".into(),
+        other => other.into(),
+    }
+}
+
+/// How fast and how deep the fluid is, for the default speed of sound and its warnings.
+struct Motion {
+    /// Height of the fluid along gravity (m).
+    height: Real,
+    /// `|g|` (m/s^2).
+    g: Real,
+    /// `max(sqrt(2 g H), initial speeds)` (m/s).
+    top_speed: Real,
+}
+
+impl Motion {
+    fn of(fluid: &[FluidRegion], gravity: Vec3) -> Self {
+        let g = gravity.length();
+        let up = if g > 0.0 { -gravity / g } else { Vec3::Z };
+        let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
+        let mut speed: Real = 0.0;
+        for r in fluid {
+            let (min, max) = r.shape.bounds();
+            let corners = (0..8).map(|m| {
+                Vec3::new(
+                    if m & 1 == 0 { min.x } else { max.x },
+                    if m & 2 == 0 { min.y } else { max.y },
+                    if m & 4 == 0 { min.z } else { max.z },
+                )
+            });
+            for x in corners {
+                lo = lo.min(x.dot(up));
+                hi = hi.max(x.dot(up));
+            }
+            speed = speed.max(r.velocity.length() + r.taylor_green.map_or(0.0, |t| t.amplitude));
+        }
+        let height = if hi > lo { hi - lo } else { 0.0 };
+        Self { height, g, top_speed: (2.0 * g * height).sqrt().max(speed) }
+    }
+
+    /// A warning when the given speed of sound lets the fluid compress by more than 3 % (or
+    /// outrun sound), with the value to use instead.
+    fn compression_warning(&self, given: &str, p: &SimParams) -> Option<String> {
+        let c0 = p.fluid.speed_of_sound;
+        let b = p.fluid.stiffness();
+        let rho0 = p.fluid.rest_density;
+        let hydro = (1.0 + rho0 * self.g * self.height / b).powf(1.0 / 7.0) - 1.0;
+        let dynamic = (self.top_speed / c0).powi(2);
+        let expected = hydro.max(dynamic);
+        if expected <= 0.03 {
+            return None;
+        }
+        let want = 10.0 * self.top_speed;
+        let advice = format!(
+            "use fluid.speed_of_sound >= {want:.3} m/s (fluid.stiffness >= {:.4e} Pa), 10 x the expected top speed, for about 1 % density error",
+            rho0 * want * want / 7.0
+        );
+        Some(if c0 < self.top_speed {
+            format!(
+                "{given} is below the expected top speed {:.3} m/s (sqrt(2 g H) for a {:.3} m column under |g| = {} m/s^2): the fluid will compress by about {:.0} % at rest and the run will stop as unstable once particles outrun sound; {advice}",
+                self.top_speed, self.height, self.g, 100.0 * hydro
+            )
+        } else {
+            format!(
+                "{given}: expected compression about {:.1} % (hydrostatic {:.1} % over a {:.3} m column, dynamic {:.1} % at {:.3} m/s); {advice}",
+                100.0 * expected, 100.0 * hydro, self.height, 100.0 * dynamic, self.top_speed
+            )
+        })
+    }
+}
