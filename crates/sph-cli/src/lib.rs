@@ -11,7 +11,15 @@
 
 #![warn(missing_docs)]
 
+pub mod recording;
+pub mod runner;
 pub mod scene;
 
 /// The program version stored in recordings.
 pub const VERSION: &str = concat!("sph ", env!("CARGO_PKG_VERSION"));
+
+/// The default scene (`scenes/dam_break.toml`), run by `sph` without arguments.
+pub const DEFAULT_SCENE: &str = include_str!("../../../scenes/dam_break.toml");
+
+/// The output file of the default scene.
+pub const DEFAULT_OUTPUT: &str = "dam_break.mcap";
