@@ -499,20 +499,3 @@ mod tests {
     }
 }
 
-#[cfg(test)]
-mod probe {
-    use super::*;
-    #[test]
-    fn probe_messages() {
-        let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/dam_break.toml")).unwrap();
-        let s = Scene::from_toml_str(&base).unwrap();
-        eprintln!("est {:?} c0 {} warn {:?}", s.estimate, s.params.fluid.speed_of_sound, s.warnings);
-        for bad in [base.replace("kernel =", "kernal ="), base.replace("open_top = true", "open_top = true\nfoo = 1"), base.replace("spacing = 0.0125", "spacing = \"a\""), base.replace("seed = 1", "seed = -1"), base.replace("[time]", "[time\n"), base.replace("spacing = 0.0125", "spacing = nan"), base.replace("cubic_spline", "gauss"), base.replace("spacing = 0.0125", "spacing = 0.00001")] {
-            eprintln!("---\n{}", Scene::from_toml_str(&bad).unwrap_err());
-        }
-        eprintln!("---\n{}", Scene::from_toml_with_overrides(&base, &["fluid.spacing=abc"]).unwrap_err());
-        eprintln!("---\n{}", Scene::from_toml_with_overrides(&base, &["fluid.spacing=-1", "time.end_time=0"]).unwrap_err());
-        eprintln!("---\n{}", Scene::from_toml_with_overrides(&base, &["fluid.stiffness=1.0"]).unwrap().warnings.join("\n"));
-        eprintln!("---\n{}", Scene::from_toml_with_overrides(&base, &["time.dt=0.01"]).unwrap_err());
-    }
-}

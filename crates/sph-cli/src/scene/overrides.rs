@@ -8,7 +8,8 @@ use super::SceneError;
 /// The value is read as a TOML value (`0.004`, `true`, `[0, 0, -9.81]`, `"wendland_c2"`); a
 /// value that is not valid TOML is taken as a string, so `--set fluid.kernel=wendland_c2`
 /// works without quotes. A numeric path segment indexes an array of tables
-/// (`fluid.box.0.velocity`). Missing tables are created; a key the format does not have is
+/// (`fluid.box.0.velocity`). An empty value (`fluid.speed_of_sound=`) removes the key.
+/// Missing tables are created; a key the format does not have is
 /// then reported by the usual unknown-key check.
 pub fn apply(root: &mut toml::Value, arg: &str) -> Result<(), SceneError> {
     let err = |reason: String| SceneError::Override {
@@ -23,7 +24,7 @@ pub fn apply(root: &mut toml::Value, arg: &str) -> Result<(), SceneError> {
     if keys.iter().any(|k| k.is_empty()) {
         return Err(err(format!("`{path}` is not a key path like fluid.spacing")));
     }
-    let value = parse_value(raw.trim());
+    let raw = raw.trim();
     let (last, parents) = keys.split_last().expect("split yields at least one key");
     let mut node: &mut toml::Value = root;
     let mut walked = String::new();
@@ -35,13 +36,18 @@ pub fn apply(root: &mut toml::Value, arg: &str) -> Result<(), SceneError> {
         walked.push_str(key);
     }
     match node {
+        // An empty value removes the key, so the file's value gives way to the default.
+        toml::Value::Table(t) if raw.is_empty() => {
+            t.remove(*last);
+            Ok(())
+        }
         toml::Value::Table(t) => {
-            t.insert(last.to_string(), value);
+            t.insert(last.to_string(), parse_value(raw));
             Ok(())
         }
         toml::Value::Array(a) => {
             let i = index(last, a.len()).map_err(&err)?;
-            a[i] = value;
+            a[i] = parse_value(raw);
             Ok(())
         }
         other => Err(err(format!(

@@ -1,0 +1,16 @@
+//! Tests of the `sph` binary and the sph-cli library, in one test binary.
+
+// Helpers: the binary, temporary folders, small scenes.
+mod util;
+
+// Every file in scenes/ loads and validates; runnable ones build and step.
+mod scenes_load;
+
+// Malformed scenes fed to `sph check` and `sph run`, as a new user would write them.
+mod bad_input;
+
+// MCAP write → read round trips, truncated and interrupted recordings.
+mod recording;
+
+// `sph run`, `sph check`, `sph inspect` end to end.
+mod run;

@@ -1,0 +1,117 @@
+//! `sph run`, `sph check` and `sph inspect` end to end.
+
+use crate::util::{SMALL, output, scene, sph};
+use sph_cli::recording::Recording;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+#[test]
+fn run_writes_frames_and_prints_only_the_passes_that_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.toml");
+    std::fs::write(&path, SMALL).unwrap();
+    let (out, stdout, err) = output(sph().current_dir(dir.path()).arg("run").arg(&path));
+    assert!(out.status.success(), "{err}");
+    // Default output: the scene's name, here.
+    let file = dir.path().join("small.mcap");
+    assert!(stdout.contains(&*file.canonicalize().unwrap().to_string_lossy()), "{stdout}");
+    for pass in ["neighbour search", "density + pressure", "pressure + viscosity", "integration"] {
+        assert!(stdout.contains(pass), "{pass} missing from:\n{stdout}");
+    }
+    for absent in ["split/merge", "surface tension", "wavelet"] {
+        assert!(!stdout.contains(absent), "{absent} in:\n{stdout}");
+    }
+    let rec = Recording::read(&file).unwrap();
+    // 0.02 s at 200 frames/s: t = 0, 0.005, ..., 0.02.
+    assert_eq!(rec.frames.len(), 5);
+    assert!(rec.frames.iter().all(|f| f.points == 250));
+    let t: Vec<f64> = rec.frames.iter().map(|f| f.time).collect();
+    assert!(t.windows(2).all(|w| w[1] - w[0] >= 0.005 - 1e-4), "{t:?}");
+    assert_eq!(rec.stats.last().unwrap().particles_large, 250);
+}
+
+#[test]
+fn inspect_json_reports_what_was_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.toml");
+    std::fs::write(&path, SMALL).unwrap();
+    let file = dir.path().join("out.mcap");
+    let (o, _, err) = output(sph().arg("run").arg(&path).args(["-q", "--set", "output.fields=[\"density\",\"velocity\"]", "-o"]).arg(&file));
+    assert!(o.status.success(), "{err}");
+    let (o, stdout, err) = output(sph().arg("inspect").arg(&file).arg("--json"));
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["complete"], true);
+    assert_eq!(v["frames"], 5);
+    assert_eq!(v["fields"], serde_json::json!(["x", "y", "z", "density", "vx", "vy", "vz"]));
+    assert!(v["particles_per_frame"].as_array().unwrap().iter().all(|n| n == 250));
+    assert!(v["scene"].as_str().unwrap().contains("--set output.fields"));
+    let (o, text, _) = output(sph().arg("inspect").arg(&file));
+    assert!(o.status.success());
+    assert!(text.contains("/particles") && text.contains("foxglove.PointCloud") && text.contains("250 in every frame"), "{text}");
+}
+
+#[test]
+fn check_reports_counts_passes_and_dt() {
+    let (o, stdout, err) = output(sph().arg("check").arg(scene("paper_table1.toml")));
+    assert!(o.status.success(), "{err}");
+    assert!(stdout.contains("fluid particles: 1694"), "{stdout}");
+    assert!(stdout.contains("split/merge") && stdout.contains("fixed, first dt = 1.0000e-3"), "{stdout}");
+    let (o, stdout, _) = output(sph().arg("check").arg(scene("hydrostatic.toml")).arg("--json"));
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["particles"]["large"], 2000);
+    assert!(v["memory_estimate_bytes"].as_u64().unwrap() > 100_000);
+    assert_eq!(v["passes"].as_array().unwrap().len(), 4);
+}
+
+/// Scenes with optional passes are refused by `run` until those passes are merged.
+#[test]
+fn run_refuses_passes_not_in_this_build() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("d.mcap");
+    let (o, _, err) = output(sph().arg("run").arg(scene("droplet.toml")).arg("-o").arg(&out_file));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("surface tension is not available in this build yet"), "{err}");
+    assert!(!out_file.exists());
+}
+
+/// Results do not depend on the thread count (SPEC §1), down to the recorded bits.
+#[test]
+fn thread_count_does_not_change_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.toml");
+    std::fs::write(&path, SMALL).unwrap();
+    let frames: Vec<Vec<Vec<f32>>> = ["1", "2"]
+        .iter()
+        .map(|n| {
+            let f = dir.path().join(format!("t{n}.mcap"));
+            let (o, _, err) = output(sph().arg("run").arg(&path).args(["-q", "--threads", n, "-o"]).arg(&f));
+            assert!(o.status.success(), "{err}");
+            let rec = Recording::read(&f).unwrap();
+            rec.frames.last().unwrap().columns.clone()
+        })
+        .collect();
+    assert_eq!(frames[0], frames[1]);
+}
+
+/// `sph` with no arguments runs the built-in dam break into ./dam_break.mcap and says so.
+#[test]
+fn no_arguments_runs_the_default_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = sph().current_dir(dir.path()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let file = dir.path().join("dam_break.mcap");
+    let start = Instant::now();
+    while !std::fs::read(&file).is_ok_and(|b| Recording::from_bytes(&b, false).is_ok_and(|r| !r.frames.is_empty())) {
+        assert!(start.elapsed() < Duration::from_secs(60) && child.try_wait().unwrap().is_none());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::process::Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("dam_break.mcap"), "{stdout}");
+    let rec = Recording::read(&file).unwrap();
+    assert_eq!(rec.incomplete, None);
+    assert_eq!(rec.frames[0].points, 12_000);
+}
