@@ -118,7 +118,9 @@ fn run_default() -> Result<(), Failure> {
     let scene = Scene::from_toml_str(sph_cli::DEFAULT_SCENE)
         .context("the built-in dam break scene")
         .map_err(invalid)?;
-    println!("running the built-in dam break (scenes/dam_break.toml); `sph --help` shows the commands");
+    println!(
+        "running the built-in dam break (scenes/dam_break.toml); `sph --help` shows the commands"
+    );
     execute(&scene, Path::new(sph_cli::DEFAULT_OUTPUT), false)
 }
 
@@ -148,7 +150,10 @@ fn run(a: RunArgs) -> Result<(), Failure> {
         .output
         .or_else(|| scene.output().path.clone())
         .unwrap_or_else(|| {
-            let stem = a.scene.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            let stem = a
+                .scene
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
             PathBuf::from(format!("{stem}.mcap"))
         });
     execute(&scene, &output, a.quiet)
@@ -188,8 +193,12 @@ fn execute(scene: &Scene, output: &Path, quiet: bool) -> Result<(), Failure> {
     bar.finish_and_clear();
     // Finish the file whatever happened, so it is valid.
     let finished = sink.finish();
-    let summary = result.context("writing the recording").map_err(Failure::Run)?;
-    finished.context("finishing the recording").map_err(Failure::Run)?;
+    let summary = result
+        .context("writing the recording")
+        .map_err(Failure::Run)?;
+    finished
+        .context("finishing the recording")
+        .map_err(Failure::Run)?;
 
     let shown = std::fs::canonicalize(output).unwrap_or_else(|_| output.to_path_buf());
     if !quiet {
@@ -206,7 +215,10 @@ fn execute(scene: &Scene, output: &Path, quiet: bool) -> Result<(), Failure> {
     match summary.outcome {
         Outcome::Completed => Ok(()),
         Outcome::Interrupted => {
-            eprintln!("interrupted at t = {:.4} s; the recording is finished and holds every frame so far", summary.time);
+            eprintln!(
+                "interrupted at t = {:.4} s; the recording is finished and holds every frame so far",
+                summary.time
+            );
             Err(Failure::Interrupted)
         }
         Outcome::Failed(e) => Err(Failure::Run(anyhow!(
@@ -240,13 +252,16 @@ fn check(a: CheckArgs) -> Result<(), Failure> {
     let per_layer = sim.particles().count_per_layer();
     let passes = scene.planned_passes(&sim.pipeline());
     let layers = sim.layers();
-    let min_s = if per_layer[1] > 0 || scene.adaptivity().is_some() { layers.spacing[1] } else { layers.spacing[0] };
+    let min_s = if per_layer[1] > 0 || scene.adaptivity().is_some() {
+        layers.spacing[1]
+    } else {
+        layers.spacing[0]
+    };
     let (dt_kind, dt) = match p.time_stepping {
         sph_core::TimeStepping::Fixed(dt) => ("fixed", dt),
-        sph_core::TimeStepping::Adaptive { cfl, max_dt } => (
-            "adaptive",
-            p.stable_dt(cfl, min_s, 0.0, 0.0).min(max_dt),
-        ),
+        sph_core::TimeStepping::Adaptive { cfl, max_dt } => {
+            ("adaptive", p.stable_dt(cfl, min_s, 0.0, 0.0).min(max_dt))
+        }
     };
     let cfl_at_rest = dt * p.fluid.speed_of_sound / min_s;
     if a.json {
@@ -296,7 +311,10 @@ fn check(a: CheckArgs) -> Result<(), Failure> {
         p.fluid.speed_of_sound,
         p.fluid.stiffness()
     );
-    println!("time step: {dt_kind}, first dt = {dt:.4e} s (CFL number at rest {cfl_at_rest:.3}, limit {})", p.cfl_limit);
+    println!(
+        "time step: {dt_kind}, first dt = {dt:.4e} s (CFL number at rest {cfl_at_rest:.3}, limit {})",
+        p.cfl_limit
+    );
     println!(
         "end time {} s at {} frames/s: {} frames",
         scene.end_time(),
@@ -316,9 +334,17 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         .with_context(|| format!("recording {}", a.file.display()))
         .map_err(invalid)?;
     let counts: Vec<usize> = rec.frames.iter().map(|f| f.points).collect();
-    let times: Vec<f64> = rec.frames.iter().map(|f| f.log_time as f64 * 1e-9).collect();
+    let times: Vec<f64> = rec
+        .frames
+        .iter()
+        .map(|f| f.log_time as f64 * 1e-9)
+        .collect();
     let range = times.first().zip(times.last());
-    let fields = rec.frames.first().map(|f| f.fields.clone()).unwrap_or_default();
+    let fields = rec
+        .frames
+        .first()
+        .map(|f| f.fields.clone())
+        .unwrap_or_default();
     if a.json {
         let v = serde_json::json!({
             "file": a.file,
@@ -336,14 +362,22 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let size = std::fs::metadata(&a.file).map(|m| m.len()).unwrap_or(0);
-    println!("file: {} ({}), written by {}", a.file.display(), human_bytes(size), rec.version().unwrap_or("an unknown program"));
+    println!(
+        "file: {} ({}), written by {}",
+        a.file.display(),
+        human_bytes(size),
+        rec.version().unwrap_or("an unknown program")
+    );
     match &rec.incomplete {
         None => println!("status: complete"),
         Some(why) => println!("status: incomplete ({why})"),
     }
     println!("channels:");
     for c in &rec.channels {
-        println!("  {:<12} {} ({}), {} messages", c.topic, c.schema, c.encoding, c.messages);
+        println!(
+            "  {:<12} {} ({}), {} messages",
+            c.topic, c.schema, c.encoding, c.messages
+        );
     }
     match range {
         Some((t0, t1)) => println!("frames: {}, t = {t0} .. {t1} s", rec.frames.len()),
@@ -354,7 +388,11 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         (Some(lo), Some(hi)) if lo == hi => println!("particles per frame: {lo} in every frame"),
         (Some(lo), Some(hi)) => println!(
             "particles per frame: {lo} .. {hi}: {}",
-            counts.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
+            counts
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(" ")
         ),
         _ => {}
     }

@@ -45,7 +45,13 @@ struct Since {
 fn frame_stats(sim: &Simulation, last: Option<&StepReport>, since: &Since) -> FrameStats {
     let layers = sim.particles().count_per_layer();
     let max_speed = last.map_or_else(
-        || sim.particles().v.iter().map(|v| v.length()).fold(0.0, f64::max),
+        || {
+            sim.particles()
+                .v
+                .iter()
+                .map(|v| v.length())
+                .fold(0.0, f64::max)
+        },
         |r| r.max_speed,
     );
     FrameStats {
@@ -104,7 +110,11 @@ pub fn run<W: Write + Seek>(
         last = Some(report);
         let done = sim.time() >= end - eps;
         if sim.time() >= next_frame as f64 * period - eps || done {
-            sink.write_frame(sim.time(), sim.particles(), &frame_stats(sim, last.as_ref(), &since))?;
+            sink.write_frame(
+                sim.time(),
+                sim.particles(),
+                &frame_stats(sim, last.as_ref(), &since),
+            )?;
             since = Since::default();
             written_at = sim.step_count();
             next_frame = ((sim.time() + eps) / period).floor() as u64 + 1;
@@ -113,7 +123,11 @@ pub fn run<W: Write + Seek>(
     };
     // An interrupted run also keeps its last good state.
     if outcome == Outcome::Interrupted && written_at != sim.step_count() {
-        sink.write_frame(sim.time(), sim.particles(), &frame_stats(sim, last.as_ref(), &since))?;
+        sink.write_frame(
+            sim.time(),
+            sim.particles(),
+            &frame_stats(sim, last.as_ref(), &since),
+        )?;
     }
     Ok(RunSummary {
         outcome,

@@ -46,7 +46,12 @@ fn round_trip_is_bit_exact() {
             p.id.iter().map(|i| i.0 as f32).collect(),
             p.material.iter().map(|&m| m as f32).collect(),
         ];
-        let stats = FrameStats { step: sim.step_count(), time: sim.time(), max_speed: 0.25 * frame as f64, ..Default::default() };
+        let stats = FrameStats {
+            step: sim.step_count(),
+            time: sim.time(),
+            max_speed: 0.25 * frame as f64,
+            ..Default::default()
+        };
         sink.write_frame(sim.time(), p, &stats).unwrap();
         expected.push((sim.time(), cols, stats));
     }
@@ -72,7 +77,10 @@ fn round_trip_is_bit_exact() {
         }
         let _ = stats;
     }
-    assert_eq!(rec.stats, expected.iter().map(|e| e.2.clone()).collect::<Vec<_>>());
+    assert_eq!(
+        rec.stats,
+        expected.iter().map(|e| e.2.clone()).collect::<Vec<_>>()
+    );
     // The stored scene loads again.
     Scene::from_toml_str(rec.scene_toml().unwrap()).unwrap();
 }
@@ -86,14 +94,18 @@ fn truncated_bytes_keep_complete_frames() {
     let mut ends = Vec::new();
     for _ in 0..4 {
         sim.step().unwrap();
-        sink.write_frame(sim.time(), sim.particles(), &FrameStats::default()).unwrap();
+        sink.write_frame(sim.time(), sim.particles(), &FrameStats::default())
+            .unwrap();
     }
     let bytes = sink.finish().unwrap().into_inner();
     let mut last = 0;
     for cut in (8..bytes.len()).step_by(97) {
         let rec = Recording::from_bytes(&bytes[..cut], true).unwrap();
         assert!(rec.incomplete.is_some(), "cut at {cut}");
-        assert!(rec.frames.len() >= last, "frames never disappear as the file grows");
+        assert!(
+            rec.frames.len() >= last,
+            "frames never disappear as the file grows"
+        );
         last = rec.frames.len();
         for f in &rec.frames {
             assert_eq!(f.points, sim.particles().len());
@@ -112,7 +124,10 @@ fn wait_for_frames(child: &mut Child, path: &Path, frames: usize) {
             return;
         }
         assert!(child.try_wait().unwrap().is_none(), "sph exited early");
-        assert!(start.elapsed() < Duration::from_secs(120), "no frames after 120 s");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no frames after 120 s"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
 }
@@ -122,7 +137,14 @@ fn long_run(dir: &Path) -> (Child, std::path::PathBuf) {
     let child = sph()
         .arg("run")
         .arg(scene("hydrostatic.toml"))
-        .args(["--quiet", "--end-time", "100", "--set", "time.frame_rate=400", "-o"])
+        .args([
+            "--quiet",
+            "--end-time",
+            "100",
+            "--set",
+            "time.frame_rate=400",
+            "-o",
+        ])
         .arg(&out)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -143,7 +165,11 @@ fn killed_run_keeps_complete_chunks() {
     assert!(rec.incomplete.is_some());
     assert!(rec.frames.len() >= 3);
     assert!(rec.frames.windows(2).all(|w| w[0].log_time < w[1].log_time));
-    assert!(rec.frames.iter().all(|f| f.points == 2000 && f.column("density").is_some()));
+    assert!(
+        rec.frames
+            .iter()
+            .all(|f| f.points == 2000 && f.column("density").is_some())
+    );
     assert!(rec.scene_toml().is_some());
 }
 
@@ -153,10 +179,19 @@ fn interrupted_run_finishes_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let (mut child, out) = long_run(dir.path());
     wait_for_frames(&mut child, &out, 3);
-    let status = Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    let status = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
     assert!(status.success());
     let result = child.wait_with_output().unwrap();
-    assert_eq!(result.status.code(), Some(130), "{}", String::from_utf8_lossy(&result.stderr));
+    assert_eq!(
+        result.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
     let rec = Recording::read(&out).unwrap();
     assert_eq!(rec.incomplete, None, "a finished file");
     assert!(rec.frames.len() >= 3);
@@ -169,15 +204,32 @@ fn interrupted_run_finishes_the_file() {
 fn failed_run_exits_1_with_a_valid_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("soft.toml");
-    std::fs::write(&path, SMALL.replace("speed_of_sound = 20.0", "stiffness = 1.0")).unwrap();
+    std::fs::write(
+        &path,
+        SMALL.replace("speed_of_sound = 20.0", "stiffness = 1.0"),
+    )
+    .unwrap();
     let out = dir.path().join("soft.mcap");
-    let (res, _, err) = output(sph().arg("run").arg(&path).args(["--quiet", "--end-time", "1", "-o"]).arg(&out));
+    let (res, _, err) = output(
+        sph()
+            .arg("run")
+            .arg(&path)
+            .args(["--quiet", "--end-time", "1", "-o"])
+            .arg(&out),
+    );
     assert_eq!(res.status.code(), Some(1), "{err}");
     assert!(err.contains("warning: fluid.stiffness = 1 Pa"), "{err}");
-    assert!(err.contains("the run failed") && err.contains("speed of sound"), "{err}");
+    assert!(
+        err.contains("the run failed") && err.contains("speed of sound"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"));
     let rec = Recording::read(&out).unwrap();
     assert_eq!(rec.incomplete, None);
     assert!(!rec.frames.is_empty());
-    assert!(rec.frames.iter().all(|f| f.columns.iter().flatten().all(|v| v.is_finite())));
+    assert!(
+        rec.frames
+            .iter()
+            .all(|f| f.columns.iter().flatten().all(|v| v.is_finite()))
+    );
 }

@@ -14,8 +14,16 @@ fn run_writes_frames_and_prints_only_the_passes_that_ran() {
     assert!(out.status.success(), "{err}");
     // Default output: the scene's name, here.
     let file = dir.path().join("small.mcap");
-    assert!(stdout.contains(&*file.canonicalize().unwrap().to_string_lossy()), "{stdout}");
-    for pass in ["neighbour search", "density + pressure", "pressure + viscosity", "integration"] {
+    assert!(
+        stdout.contains(&*file.canonicalize().unwrap().to_string_lossy()),
+        "{stdout}"
+    );
+    for pass in [
+        "neighbour search",
+        "density + pressure",
+        "pressure + viscosity",
+        "integration",
+    ] {
         assert!(stdout.contains(pass), "{pass} missing from:\n{stdout}");
     }
     for absent in ["split/merge", "surface tension", "wavelet"] {
@@ -36,19 +44,44 @@ fn inspect_json_reports_what_was_written() {
     let path = dir.path().join("small.toml");
     std::fs::write(&path, SMALL).unwrap();
     let file = dir.path().join("out.mcap");
-    let (o, _, err) = output(sph().arg("run").arg(&path).args(["-q", "--set", "output.fields=[\"density\",\"velocity\"]", "-o"]).arg(&file));
+    let (o, _, err) = output(
+        sph()
+            .arg("run")
+            .arg(&path)
+            .args([
+                "-q",
+                "--set",
+                "output.fields=[\"density\",\"velocity\"]",
+                "-o",
+            ])
+            .arg(&file),
+    );
     assert!(o.status.success(), "{err}");
     let (o, stdout, err) = output(sph().arg("inspect").arg(&file).arg("--json"));
     assert!(o.status.success(), "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["complete"], true);
     assert_eq!(v["frames"], 5);
-    assert_eq!(v["fields"], serde_json::json!(["x", "y", "z", "density", "vx", "vy", "vz"]));
-    assert!(v["particles_per_frame"].as_array().unwrap().iter().all(|n| n == 250));
+    assert_eq!(
+        v["fields"],
+        serde_json::json!(["x", "y", "z", "density", "vx", "vy", "vz"])
+    );
+    assert!(
+        v["particles_per_frame"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|n| n == 250)
+    );
     assert!(v["scene"].as_str().unwrap().contains("--set output.fields"));
     let (o, text, _) = output(sph().arg("inspect").arg(&file));
     assert!(o.status.success());
-    assert!(text.contains("/particles") && text.contains("foxglove.PointCloud") && text.contains("250 in every frame"), "{text}");
+    assert!(
+        text.contains("/particles")
+            && text.contains("foxglove.PointCloud")
+            && text.contains("250 in every frame"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -56,8 +89,16 @@ fn check_reports_counts_passes_and_dt() {
     let (o, stdout, err) = output(sph().arg("check").arg(scene("paper_table1.toml")));
     assert!(o.status.success(), "{err}");
     assert!(stdout.contains("fluid particles: 1694"), "{stdout}");
-    assert!(stdout.contains("split/merge") && stdout.contains("fixed, first dt = 1.0000e-3"), "{stdout}");
-    let (o, stdout, _) = output(sph().arg("check").arg(scene("hydrostatic.toml")).arg("--json"));
+    assert!(
+        stdout.contains("split/merge") && stdout.contains("fixed, first dt = 1.0000e-3"),
+        "{stdout}"
+    );
+    let (o, stdout, _) = output(
+        sph()
+            .arg("check")
+            .arg(scene("hydrostatic.toml"))
+            .arg("--json"),
+    );
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["particles"]["large"], 2000);
@@ -70,9 +111,18 @@ fn check_reports_counts_passes_and_dt() {
 fn run_refuses_passes_not_in_this_build() {
     let dir = tempfile::tempdir().unwrap();
     let out_file = dir.path().join("d.mcap");
-    let (o, _, err) = output(sph().arg("run").arg(scene("droplet.toml")).arg("-o").arg(&out_file));
+    let (o, _, err) = output(
+        sph()
+            .arg("run")
+            .arg(scene("droplet.toml"))
+            .arg("-o")
+            .arg(&out_file),
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("surface tension is not available in this build yet"), "{err}");
+    assert!(
+        err.contains("surface tension is not available in this build yet"),
+        "{err}"
+    );
     assert!(!out_file.exists());
 }
 
@@ -86,7 +136,13 @@ fn thread_count_does_not_change_the_recording() {
         .iter()
         .map(|n| {
             let f = dir.path().join(format!("t{n}.mcap"));
-            let (o, _, err) = output(sph().arg("run").arg(&path).args(["-q", "--threads", n, "-o"]).arg(&f));
+            let (o, _, err) = output(
+                sph()
+                    .arg("run")
+                    .arg(&path)
+                    .args(["-q", "--threads", n, "-o"])
+                    .arg(&f),
+            );
             assert!(o.status.success(), "{err}");
             let rec = Recording::read(&f).unwrap();
             rec.frames.last().unwrap().columns.clone()
@@ -99,14 +155,25 @@ fn thread_count_does_not_change_the_recording() {
 #[test]
 fn no_arguments_runs_the_default_scene() {
     let dir = tempfile::tempdir().unwrap();
-    let mut child = sph().current_dir(dir.path()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut child = sph()
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let file = dir.path().join("dam_break.mcap");
     let start = Instant::now();
-    while !std::fs::read(&file).is_ok_and(|b| Recording::from_bytes(&b, false).is_ok_and(|r| !r.frames.is_empty())) {
+    while !std::fs::read(&file)
+        .is_ok_and(|b| Recording::from_bytes(&b, false).is_ok_and(|r| !r.frames.is_empty()))
+    {
         assert!(start.elapsed() < Duration::from_secs(60) && child.try_wait().unwrap().is_none());
         std::thread::sleep(Duration::from_millis(50));
     }
-    std::process::Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    std::process::Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(130));
     let stdout = String::from_utf8_lossy(&out.stdout);

@@ -39,7 +39,10 @@ fn every_scene_builds() {
         let s = Scene::load(scene(name)).unwrap();
         let optional = s.adaptivity().is_some() || s.surface_tension().is_some();
         if optional {
-            assert!(matches!(s.build(), Err(SceneError::Unavailable(_))), "{name}");
+            assert!(
+                matches!(s.build(), Err(SceneError::Unavailable(_))),
+                "{name}"
+            );
             let sim = s.build_core().unwrap();
             assert_eq!(sim.particles().len() as u64, s.estimate().fluid(), "{name}");
             continue;
@@ -51,7 +54,10 @@ fn every_scene_builds() {
         }
         // The memory estimate is the right order of magnitude.
         let (est, real) = (s.estimate().bytes as f64, sim.memory_bytes() as f64);
-        assert!(est > 0.5 * real && est < 4.0 * real, "{name}: estimate {est} vs {real}");
+        assert!(
+            est > 0.5 * real && est < 4.0 * real,
+            "{name}: estimate {est} vs {real}"
+        );
     }
 }
 
@@ -68,9 +74,17 @@ fn default_scene_is_the_dam_break_file() {
 fn droplet_is_a_sphere_and_taylor_green_has_its_vortex() {
     let s = Scene::load(scene("droplet.toml")).unwrap();
     let sim = s.build_core().unwrap();
-    let r = sim.particles().x.iter().map(|x| x.length()).fold(0.0, f64::max);
+    let r = sim
+        .particles()
+        .x
+        .iter()
+        .map(|x| x.length())
+        .fold(0.0, f64::max);
     assert!(r <= 0.05, "particle at radius {r}");
-    let tg = Scene::load(scene("taylor_green.toml")).unwrap().build().unwrap();
+    let tg = Scene::load(scene("taylor_green.toml"))
+        .unwrap()
+        .build()
+        .unwrap();
     let p = tg.particles();
     let vmax = p.v.iter().map(|v| v.length()).fold(0.0, f64::max);
     assert!(vmax > 0.9 && vmax <= 1.0 + 1e-12, "{vmax}");
@@ -87,7 +101,10 @@ fn paper_gas_constant_as_printed_warns() {
     )
     .unwrap();
     let w = s.warnings().join("\n");
-    assert!(w.contains("fluid.stiffness = 1 Pa") && w.contains("compress"), "{w}");
+    assert!(
+        w.contains("fluid.stiffness = 1 Pa") && w.contains("compress"),
+        "{w}"
+    );
 }
 
 #[test]
@@ -99,5 +116,8 @@ fn planned_passes_follow_the_tables() {
     assert!(!p.contains(&"surface tension".to_string()));
     let d = Scene::load(scene("hydrostatic.toml")).unwrap();
     let sim = d.build().unwrap();
-    assert_eq!(d.planned_passes(&sim.pipeline()).len(), sim.pipeline().len());
+    assert_eq!(
+        d.planned_passes(&sim.pipeline()).len(),
+        sim.pipeline().len()
+    );
 }

@@ -112,7 +112,10 @@ impl<'a> Fields<'a> {
     fn varint(&mut self) -> Result<u64, DecodeError> {
         let mut v = 0u64;
         for shift in (0..64).step_by(7) {
-            let (&b, rest) = self.buf.split_first().ok_or(DecodeError("truncated varint"))?;
+            let (&b, rest) = self
+                .buf
+                .split_first()
+                .ok_or(DecodeError("truncated varint"))?;
             self.buf = rest;
             v |= u64::from(b & 0x7f) << shift;
             if b < 0x80 {
@@ -151,7 +154,9 @@ impl<'a> Iterator for Fields<'a> {
                     let n = self.varint()? as usize;
                     Value::Bytes(self.take(n)?)
                 }
-                FIXED32 => Value::Fixed32(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes"))),
+                FIXED32 => Value::Fixed32(u32::from_le_bytes(
+                    self.take(4)?.try_into().expect("4 bytes"),
+                )),
                 _ => return Err(DecodeError("unsupported wire type")),
             };
             Ok((tag >> 3, value))
@@ -219,7 +224,7 @@ impl<'a> PointCloud<'a> {
         if pc.point_stride == 0 && !pc.data.is_empty() {
             return Err(DecodeError("point_stride is 0"));
         }
-        if pc.point_stride > 0 && pc.data.len() % pc.point_stride as usize != 0 {
+        if pc.point_stride > 0 && !pc.data.len().is_multiple_of(pc.point_stride as usize) {
             return Err(DecodeError("data is not a whole number of points"));
         }
         Ok(pc)
@@ -227,7 +232,11 @@ impl<'a> PointCloud<'a> {
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        if self.point_stride == 0 { 0 } else { self.data.len() / self.point_stride as usize }
+        if self.point_stride == 0 {
+            0
+        } else {
+            self.data.len() / self.point_stride as usize
+        }
     }
 
     /// Whether there are no points.
@@ -244,7 +253,13 @@ impl<'a> PointCloud<'a> {
         Some(
             self.data
                 .chunks_exact(self.point_stride as usize)
-                .map(|p| f32::from_le_bytes(p[offset as usize..offset as usize + 4].try_into().expect("4 bytes")))
+                .map(|p| {
+                    f32::from_le_bytes(
+                        p[offset as usize..offset as usize + 4]
+                            .try_into()
+                            .expect("4 bytes"),
+                    )
+                })
                 .collect(),
         )
     }

@@ -80,7 +80,9 @@ impl Recording {
     /// Reads a recording held in memory.
     pub fn from_bytes(bytes: &[u8], decode_points: bool) -> Result<Self, RecordingError> {
         if !bytes.starts_with(mcap::MAGIC) {
-            return Err(RecordingError::NotMcap("the file does not start with the MCAP magic bytes".into()));
+            return Err(RecordingError::NotMcap(
+                "the file does not start with the MCAP magic bytes".into(),
+            ));
         }
         let mut rec = Recording::default();
         // channel id -> index into rec.channels
@@ -92,7 +94,9 @@ impl Recording {
             let record = match record {
                 Ok(r) => r,
                 Err(e) => {
-                    rec.incomplete = Some(format!("reading stopped at a damaged or truncated record: {e}"));
+                    rec.incomplete = Some(format!(
+                        "reading stopped at a damaged or truncated record: {e}"
+                    ));
                     break;
                 }
             };
@@ -117,7 +121,10 @@ impl Recording {
                     };
                     rec.channels[ci].messages += 1;
                     match rec.channels[ci].topic.as_str() {
-                        PARTICLES_TOPIC => rec.frames.push(frame(header.log_time, &data, decode_points)?),
+                        PARTICLES_TOPIC => {
+                            rec.frames
+                                .push(frame(header.log_time, &data, decode_points)?)
+                        }
                         STATS_TOPIC => rec.stats.push(serde_json::from_slice(&data)?),
                         _ => {}
                     }
@@ -130,19 +137,26 @@ impl Recording {
             }
         }
         if !finished && rec.incomplete.is_none() {
-            rec.incomplete = Some("the recording has no data-end record: the writer did not finish it".into());
+            rec.incomplete =
+                Some("the recording has no data-end record: the writer did not finish it".into());
         }
         Ok(rec)
     }
 
     /// The scene TOML stored in the recording.
     pub fn scene_toml(&self) -> Option<&str> {
-        self.metadata.get(SCENE_METADATA)?.get("toml").map(String::as_str)
+        self.metadata
+            .get(SCENE_METADATA)?
+            .get("toml")
+            .map(String::as_str)
     }
 
     /// The program version that wrote the recording.
     pub fn version(&self) -> Option<&str> {
-        self.metadata.get(SCENE_METADATA)?.get("version").map(String::as_str)
+        self.metadata
+            .get(SCENE_METADATA)?
+            .get("version")
+            .map(String::as_str)
     }
 }
 
@@ -150,7 +164,10 @@ fn frame(log_time: u64, data: &[u8], decode_points: bool) -> Result<Frame, Recor
     let pc = PointCloud::decode(data)?;
     let fields: Vec<String> = pc.fields.iter().map(|f| f.0.clone()).collect();
     let columns = if decode_points {
-        fields.iter().map(|f| pc.column(f).unwrap_or_default()).collect()
+        fields
+            .iter()
+            .map(|f| pc.column(f).unwrap_or_default())
+            .collect()
     } else {
         Vec::new()
     };

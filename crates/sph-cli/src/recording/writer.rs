@@ -73,7 +73,11 @@ impl Column {
 }
 
 fn columns_of(fields: &[Field]) -> Vec<(&'static str, Column)> {
-    let mut out = vec![("x", Column::Axis(0)), ("y", Column::Axis(1)), ("z", Column::Axis(2))];
+    let mut out = vec![
+        ("x", Column::Axis(0)),
+        ("y", Column::Axis(1)),
+        ("z", Column::Axis(2)),
+    ];
     for &f in fields {
         let names = f.columns();
         let cols: Vec<Column> = match f {
@@ -127,9 +131,12 @@ impl<W: Write + Seek> McapSink<W> {
             .library(crate::VERSION)
             .create(w)?;
         let pc_schema = writer.add_schema(SCHEMA_NAME, "protobuf", DESCRIPTOR_SET)?;
-        let stats_schema = writer.add_schema("sph.FrameStats", "jsonschema", STATS_SCHEMA.as_bytes())?;
-        let particles_channel = writer.add_channel(pc_schema, PARTICLES_TOPIC, "protobuf", &BTreeMap::new())?;
-        let stats_channel = writer.add_channel(stats_schema, STATS_TOPIC, "json", &BTreeMap::new())?;
+        let stats_schema =
+            writer.add_schema("sph.FrameStats", "jsonschema", STATS_SCHEMA.as_bytes())?;
+        let particles_channel =
+            writer.add_channel(pc_schema, PARTICLES_TOPIC, "protobuf", &BTreeMap::new())?;
+        let stats_channel =
+            writer.add_channel(stats_schema, STATS_TOPIC, "json", &BTreeMap::new())?;
         let columns = columns_of(fields);
         let names: Vec<&str> = columns.iter().map(|c| c.0).collect();
         writer.write_metadata(&Metadata {
@@ -163,7 +170,12 @@ impl<W: Write + Seek> McapSink<W> {
 
     /// Writes one frame of `particles` at simulated time `time` (s) and its stats, then
     /// closes the chunk and flushes it to the file.
-    pub fn write_frame(&mut self, time: f64, particles: &Particles, stats: &FrameStats) -> Result<(), RecordingError> {
+    pub fn write_frame(
+        &mut self,
+        time: f64,
+        particles: &Particles,
+        stats: &FrameStats,
+    ) -> Result<(), RecordingError> {
         let extras: Vec<Option<&[f64]>> = self
             .columns
             .iter()
@@ -191,9 +203,11 @@ impl<W: Write + Seek> McapSink<W> {
             log_time,
             publish_time: log_time,
         };
-        self.writer.write_to_known_channel(&header(self.particles_channel, self.sequence), &self.buf)?;
+        self.writer
+            .write_to_known_channel(&header(self.particles_channel, self.sequence), &self.buf)?;
         let json = serde_json::to_vec(stats)?;
-        self.writer.write_to_known_channel(&header(self.stats_channel, self.sequence), &json)?;
+        self.writer
+            .write_to_known_channel(&header(self.stats_channel, self.sequence), &json)?;
         self.writer.flush()?;
         self.sequence += 1;
         self.frames += 1;

@@ -65,7 +65,9 @@ impl Scene {
         let mut k = 0;
         for r in &self.fluid {
             let (min, max) = r.shape.bounds();
-            for lattice_point in SimulationBuilder::lattice(min, max, layers.spacing[r.layer.index()]) {
+            for lattice_point in
+                SimulationBuilder::lattice(min, max, layers.spacing[r.layer.index()])
+            {
                 keep.push(r.shape.contains(lattice_point));
                 if let Some(tg) = r.taylor_green {
                     p.v[k] = r.velocity + tg.velocity(p.x[k]);
@@ -81,10 +83,18 @@ impl Scene {
 
     /// Names the scene objects in a solver error.
     fn build_error(&self, e: BuildError) -> SceneError {
-        let region = |i: usize| self.fluid.get(i).map_or("a fluid region", |r| r.name.as_str());
+        let region = |i: usize| {
+            self.fluid
+                .get(i)
+                .map_or("a fluid region", |r| r.name.as_str())
+        };
         let solid = |i: usize| self.solids.get(i).map_or("a solid", |s| s.name.as_str());
         SceneError::Build(match e {
-            BuildError::FluidOverlapsSolid { block, solid: s, count } => format!(
+            BuildError::FluidOverlapsSolid {
+                block,
+                solid: s,
+                count,
+            } => format!(
                 "{} overlaps {}: {count} of its particles lie inside the solid (for a sphere, its bounding box is checked)",
                 region(block),
                 solid(s)
@@ -92,7 +102,10 @@ impl Scene {
             BuildError::FluidOutsideDomain { block, .. } => {
                 format!("{} extends outside the domain", region(block))
             }
-            BuildError::SolidOutsideDomain { solid: s, thickness } => format!(
+            BuildError::SolidOutsideDomain {
+                solid: s,
+                thickness,
+            } => format!(
                 "the walls of {} are {thickness} m thick and reach outside the domain; enlarge the domain by that much",
                 solid(s)
             ),
@@ -121,4 +134,3 @@ pub fn build_optional_passes(scene: &Scene, _sim: &mut Simulation) -> Result<(),
     }
     Ok(())
 }
-

@@ -28,10 +28,16 @@ impl Estimate {
 
 /// Number of lattice points `SimulationBuilder::lattice` puts in a box.
 pub(crate) fn lattice_count(min: Vec3, max: Vec3, s: Real) -> u64 {
-    let n = ((max - min) / s + Vec3::splat(1e-9)).floor().max(Vec3::ZERO);
+    let n = ((max - min) / s + Vec3::splat(1e-9))
+        .floor()
+        .max(Vec3::ZERO);
     // Saturating: an absurd scene gives u64::MAX rather than wrapping.
     let p = n.x * n.y * n.z;
-    if p >= u64::MAX as Real { u64::MAX } else { p as u64 }
+    if p >= u64::MAX as Real {
+        u64::MAX
+    } else {
+        p as u64
+    }
 }
 
 /// Fluid particles of one region.
@@ -117,7 +123,8 @@ pub(crate) fn estimate(
         .map(|s| solid_count(&s.solid, &params.domain, sb, t))
         .fold(0u64, u64::saturating_add);
     let cells = (params.domain.size() / layers.max_support()).ceil();
-    let grid_cells = (cells.x.max(1.0) * cells.y.max(1.0) * cells.z.max(1.0)).min(u64::MAX as Real) as u64;
+    let grid_cells =
+        (cells.x.max(1.0) * cells.y.max(1.0) * cells.z.max(1.0)).min(u64::MAX as Real) as u64;
     // Neighbours within the support on a cubic lattice: 4/3 pi (h/s)^3.
     let neighbours = (4.0 / 3.0 * std::f64::consts::PI * params.support_factor.powi(3)) as u64;
     // Columns: x, v, a (24 B each), mass, density, pressure (8 B), layer, material, id.
@@ -163,5 +170,9 @@ pub fn human_bytes(b: u64) -> String {
         v /= 1024.0;
         u += 1;
     }
-    if u == 0 { format!("{b} B") } else { format!("{v:.1} {}", UNITS[u]) }
+    if u == 0 {
+        format!("{b} B")
+    } else {
+        format!("{v:.1} {}", UNITS[u])
+    }
 }

@@ -271,8 +271,8 @@ impl Scene {
         let table: toml::Table =
             toml::from_str(text).map_err(|e| SceneError::Syntax(e.to_string()))?;
         let (file, effective) = if overrides.is_empty() {
-            let de = toml::Deserializer::parse(text)
-                .map_err(|e| SceneError::Syntax(e.to_string()))?;
+            let de =
+                toml::Deserializer::parse(text).map_err(|e| SceneError::Syntax(e.to_string()))?;
             let file = serde_path_to_error::deserialize(de).map_err(|e| de_error(e, Some(text)))?;
             (file, text.to_string())
         } else {
@@ -292,8 +292,7 @@ impl Scene {
                     .join(" "),
                 toml::to_string(&table).unwrap_or_default()
             );
-            let file =
-                serde_path_to_error::deserialize(table).map_err(|e| de_error(e, None))?;
+            let file = serde_path_to_error::deserialize(table).map_err(|e| de_error(e, None))?;
             (file, effective)
         };
         Self::from_file(file, effective)
@@ -402,7 +401,9 @@ impl Scene {
         let mut out = Vec::new();
         for &name in core {
             if name == n::DENSITY && self.adaptivity.is_some() {
-                out.extend(["surface particles", "distance field", "wavelet energy"].map(String::from));
+                out.extend(
+                    ["surface particles", "distance field", "wavelet energy"].map(String::from),
+                );
             }
             if name == n::INTEGRATE {
                 if self.adaptivity.is_some() {
@@ -489,7 +490,10 @@ mod tests {
     fn table_names() {
         assert_eq!(table_name("."), "the top level");
         assert_eq!(table_name("fluid"), "[fluid]");
-        assert_eq!(table_name("fluid.box[1]"), "[[fluid.box]] #2 (fluid.box[1])");
+        assert_eq!(
+            table_name("fluid.box[1]"),
+            "[[fluid.box]] #2 (fluid.box[1])"
+        );
     }
 
     #[test]
@@ -498,4 +502,3 @@ mod tests {
         assert_eq!(line_col("x", 0), (1, 1));
     }
 }
-

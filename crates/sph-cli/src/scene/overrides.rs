@@ -22,7 +22,9 @@ pub fn apply(root: &mut toml::Value, arg: &str) -> Result<(), SceneError> {
     let path = path.trim();
     let keys: Vec<&str> = path.split('.').map(str::trim).collect();
     if keys.iter().any(|k| k.is_empty()) {
-        return Err(err(format!("`{path}` is not a key path like fluid.spacing")));
+        return Err(err(format!(
+            "`{path}` is not a key path like fluid.spacing"
+        )));
     }
     let raw = raw.trim();
     let (last, parents) = keys.split_last().expect("split yields at least one key");
@@ -57,7 +59,11 @@ pub fn apply(root: &mut toml::Value, arg: &str) -> Result<(), SceneError> {
     }
 }
 
-fn step<'a>(node: &'a mut toml::Value, key: &str, walked: &str) -> Result<&'a mut toml::Value, String> {
+fn step<'a>(
+    node: &'a mut toml::Value,
+    key: &str,
+    walked: &str,
+) -> Result<&'a mut toml::Value, String> {
     match node {
         toml::Value::Table(t) => Ok(t
             .entry(key.to_string())

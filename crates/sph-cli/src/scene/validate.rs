@@ -44,8 +44,16 @@ impl Range {
 
     fn contains(&self, v: Real) -> bool {
         v.is_finite()
-            && (if self.lo_open { v > self.lo } else { v >= self.lo })
-            && (if self.hi_open { v < self.hi } else { v <= self.hi })
+            && (if self.lo_open {
+                v > self.lo
+            } else {
+                v >= self.lo
+            })
+            && (if self.hi_open {
+                v < self.hi
+            } else {
+                v <= self.hi
+            })
     }
 }
 
@@ -104,14 +112,20 @@ impl Check {
 
     /// A box with finite corners and `max > min` on every axis.
     fn aabb(&mut self, field: &str, min: Vec3File, max: Vec3File) -> (Vec3, Vec3) {
-        let (lo, hi) = (self.vec(&format!("{field}.min"), min), self.vec(&format!("{field}.max"), max));
+        let (lo, hi) = (
+            self.vec(&format!("{field}.min"), min),
+            self.vec(&format!("{field}.max"), max),
+        );
         if lo.is_finite() && hi.is_finite() {
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                 if hi[k] <= lo[k] {
                     self.fail(
                         format!("{field}.max"),
                         fmt_vec(max),
-                        format!("must exceed min = {} on every axis ({axis} does not)", fmt_vec(min)),
+                        format!(
+                            "must exceed min = {} on every axis ({axis} does not)",
+                            fmt_vec(min)
+                        ),
                     );
                     break;
                 }
@@ -151,13 +165,29 @@ fn overlap(a: &FluidShape, b: &FluidShape) -> bool {
         (FluidShape::Box { min: a0, max: a1 }, FluidShape::Box { min: b0, max: b1 }) => {
             (0..3).all(|k| a0[k] < b1[k] && b0[k] < a1[k])
         }
-        (FluidShape::Sphere { center: c, radius: r }, FluidShape::Box { min, max })
-        | (FluidShape::Box { min, max }, FluidShape::Sphere { center: c, radius: r }) => {
-            (closest(min, max, c) - c).length() < r
-        }
         (
-            FluidShape::Sphere { center: c0, radius: r0 },
-            FluidShape::Sphere { center: c1, radius: r1 },
+            FluidShape::Sphere {
+                center: c,
+                radius: r,
+            },
+            FluidShape::Box { min, max },
+        )
+        | (
+            FluidShape::Box { min, max },
+            FluidShape::Sphere {
+                center: c,
+                radius: r,
+            },
+        ) => (closest(min, max, c) - c).length() < r,
+        (
+            FluidShape::Sphere {
+                center: c0,
+                radius: r0,
+            },
+            FluidShape::Sphere {
+                center: c1,
+                radius: r1,
+            },
         ) => (c0 - c1).length() < r0 + r1,
     }
 }
@@ -173,10 +203,25 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     // [fluid]
     let f = &file.fluid;
     let spacing = c.range("fluid.spacing", f.spacing, Range::POSITIVE);
-    let support_factor = c.opt("fluid.support_factor", f.support_factor, 2.0, Range::closed(1.0, 5.0));
-    let rest_density = c.opt("fluid.rest_density", f.rest_density, 1000.0, Range::new(0.0, 1e6, true, false));
+    let support_factor = c.opt(
+        "fluid.support_factor",
+        f.support_factor,
+        2.0,
+        Range::closed(1.0, 5.0),
+    );
+    let rest_density = c.opt(
+        "fluid.rest_density",
+        f.rest_density,
+        1000.0,
+        Range::new(0.0, 1e6, true, false),
+    );
     let viscosity = c.opt("fluid.viscosity", f.viscosity, 0.0, Range::NON_NEGATIVE);
-    let alpha = c.opt("fluid.artificial_viscosity", f.artificial_viscosity, 0.02, Range::closed(0.0, 1.0));
+    let alpha = c.opt(
+        "fluid.artificial_viscosity",
+        f.artificial_viscosity,
+        0.02,
+        Range::closed(0.0, 1.0),
+    );
     let jitter = c.opt("fluid.jitter", f.jitter, 0.0, Range::closed(0.0, 0.5));
     let gravity = c.vec("fluid.gravity", f.gravity.unwrap_or([0.0, 0.0, -9.81]));
     if let Some(v) = f.speed_of_sound {
@@ -195,7 +240,11 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     if spacing.is_finite() && dmin.is_finite() && dmax.is_finite() {
         let smallest = (dmax - dmin).min_element();
         if spacing > smallest && smallest > 0.0 {
-            c.fail("fluid.spacing", spacing, format!("must be smaller than the domain's shortest edge, {smallest} m"));
+            c.fail(
+                "fluid.spacing",
+                spacing,
+                format!("must be smaller than the domain's shortest edge, {smallest} m"),
+            );
         }
     }
     let mut fluid = Vec::new();
@@ -204,20 +253,44 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         let (min, max) = c.aabb(&name, b.min, b.max);
         let velocity = c.vec(&format!("{name}.velocity"), b.velocity.unwrap_or_default());
         let taylor_green = b.taylor_green.as_ref().map(|tg| TaylorGreen {
-            amplitude: c.range(&format!("{name}.taylor_green.amplitude"), tg.amplitude, Range::NON_NEGATIVE),
-            length: c.range(&format!("{name}.taylor_green.length"), tg.length, Range::POSITIVE),
+            amplitude: c.range(
+                &format!("{name}.taylor_green.amplitude"),
+                tg.amplitude,
+                Range::NON_NEGATIVE,
+            ),
+            length: c.range(
+                &format!("{name}.taylor_green.length"),
+                tg.length,
+                Range::POSITIVE,
+            ),
         });
-        fluid.push(FluidRegion { name, shape: FluidShape::Box { min, max }, velocity, taylor_green, layer: layer(b.layer) });
+        fluid.push(FluidRegion {
+            name,
+            shape: FluidShape::Box { min, max },
+            velocity,
+            taylor_green,
+            layer: layer(b.layer),
+        });
     }
     for (i, s) in f.spheres.iter().enumerate() {
         let name = format!("fluid.sphere[{i}]");
         let center = c.vec(&format!("{name}.center"), s.center);
         let radius = c.range(&format!("{name}.radius"), s.radius, Range::POSITIVE);
         let velocity = c.vec(&format!("{name}.velocity"), s.velocity.unwrap_or_default());
-        fluid.push(FluidRegion { name, shape: FluidShape::Sphere { center, radius }, velocity, taylor_green: None, layer: layer(s.layer) });
+        fluid.push(FluidRegion {
+            name,
+            shape: FluidShape::Sphere { center, radius },
+            velocity,
+            taylor_green: None,
+            layer: layer(s.layer),
+        });
     }
     if fluid.is_empty() {
-        c.fail("fluid", "no shapes", "the scene has no fluid: add a [[fluid.box]] or a [[fluid.sphere]]");
+        c.fail(
+            "fluid",
+            "no shapes",
+            "the scene has no fluid: add a [[fluid.box]] or a [[fluid.sphere]]",
+        );
     }
 
     // [solid]
@@ -225,24 +298,49 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     for (i, t) in file.solid.tank.iter().enumerate() {
         let name = format!("solid.tank[{i}]");
         let (min, max) = c.aabb(&name, t.min, t.max);
-        solids.push(SolidRegion { name, solid: Solid::Tank { min, max, open_top: t.open_top.unwrap_or(true) } });
+        solids.push(SolidRegion {
+            name,
+            solid: Solid::Tank {
+                min,
+                max,
+                open_top: t.open_top.unwrap_or(true),
+            },
+        });
     }
     for (i, b) in file.solid.boxes.iter().enumerate() {
         let name = format!("solid.box[{i}]");
         let (min, max) = c.aabb(&name, b.min, b.max);
-        solids.push(SolidRegion { name, solid: Solid::Block { min, max } });
+        solids.push(SolidRegion {
+            name,
+            solid: Solid::Block { min, max },
+        });
     }
 
     // [time]
     let t = &file.time;
-    let cfl_limit = c.opt("time.cfl_limit", t.cfl_limit, 1.0, Range::new(0.0, 10.0, true, false));
+    let cfl_limit = c.opt(
+        "time.cfl_limit",
+        t.cfl_limit,
+        1.0,
+        Range::new(0.0, 10.0, true, false),
+    );
     let max_dt = c.opt("time.max_dt", t.max_dt, 1e-2, Range::POSITIVE);
     let end_time = c.opt("time.end_time", t.end_time, 1.0, Range::POSITIVE);
-    let frame_rate = c.opt("time.frame_rate", t.frame_rate, 30.0, Range::new(0.0, 1e5, true, false));
+    let frame_rate = c.opt(
+        "time.frame_rate",
+        t.frame_rate,
+        30.0,
+        Range::new(0.0, 1e5, true, false),
+    );
     let time_stepping = match (t.dt, t.cfl) {
         (Some(dt), None) => TimeStepping::Fixed(c.range("time.dt", dt, Range::POSITIVE)),
         (None, cfl) => TimeStepping::Adaptive {
-            cfl: c.opt("time.cfl", cfl, 0.4, Range::new(0.0, cfl_limit.max(0.0), true, false)),
+            cfl: c.opt(
+                "time.cfl",
+                cfl,
+                0.4,
+                Range::new(0.0, cfl_limit.max(0.0), true, false),
+            ),
             max_dt,
         },
         (Some(dt), Some(cfl)) => {
@@ -251,42 +349,70 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         }
     };
     if end_time.is_finite() && frame_rate.is_finite() && end_time * frame_rate > 1e6 {
-        c.fail("time.frame_rate", frame_rate, format!("{} frames over {end_time} s is more than the 1,000,000 a recording may hold", end_time * frame_rate));
+        c.fail(
+            "time.frame_rate",
+            frame_rate,
+            format!(
+                "{} frames over {end_time} s is more than the 1,000,000 a recording may hold",
+                end_time * frame_rate
+            ),
+        );
     }
 
     // [adaptivity]
     let adaptivity = file.adaptivity.as_ref().map(|a| {
-        let threshold = |c: &mut Check, what: &str, abs: Option<Real>, pct: Option<Real>| -> Threshold {
-            let (ka, kp) = (format!("adaptivity.energy_{what}"), format!("adaptivity.energy_{what}_percentile"));
-            match (abs, pct) {
-                (Some(v), None) => Threshold::Absolute(c.range(&ka, v, Range::NON_NEGATIVE)),
-                (None, Some(p)) => Threshold::Percentile(c.range(&kp, p, Range::new(0.0, 100.0, true, true))),
-                (None, None) => {
-                    c.fail(&ka, "missing", format!("set {ka} (J) or {kp} (0-100)"));
-                    Threshold::Absolute(0.0)
+        let threshold =
+            |c: &mut Check, what: &str, abs: Option<Real>, pct: Option<Real>| -> Threshold {
+                let (ka, kp) = (
+                    format!("adaptivity.energy_{what}"),
+                    format!("adaptivity.energy_{what}_percentile"),
+                );
+                match (abs, pct) {
+                    (Some(v), None) => Threshold::Absolute(c.range(&ka, v, Range::NON_NEGATIVE)),
+                    (None, Some(p)) => {
+                        Threshold::Percentile(c.range(&kp, p, Range::new(0.0, 100.0, true, true)))
+                    }
+                    (None, None) => {
+                        c.fail(&ka, "missing", format!("set {ka} (J) or {kp} (0-100)"));
+                        Threshold::Absolute(0.0)
+                    }
+                    (Some(v), Some(_)) => {
+                        c.fail(&kp, v, format!("set either {ka} or {kp}, not both"));
+                        Threshold::Absolute(v)
+                    }
                 }
-                (Some(v), Some(_)) => {
-                    c.fail(&kp, v, format!("set either {ka} or {kp}, not both"));
-                    Threshold::Absolute(v)
-                }
-            }
-        };
+            };
         let energy_split = threshold(&mut c, "split", a.energy_split, a.energy_split_percentile);
         let energy_merge = threshold(&mut c, "merge", a.energy_merge, a.energy_merge_percentile);
         match (energy_split, energy_merge) {
-            (Threshold::Absolute(s), Threshold::Absolute(m)) | (Threshold::Percentile(s), Threshold::Percentile(m)) if m >= s => {
-                c.fail("adaptivity.energy_merge", m, format!("must be below the split threshold {s} (hysteresis)"));
+            (Threshold::Absolute(s), Threshold::Absolute(m))
+            | (Threshold::Percentile(s), Threshold::Percentile(m))
+                if m >= s =>
+            {
+                c.fail(
+                    "adaptivity.energy_merge",
+                    m,
+                    format!("must be below the split threshold {s} (hysteresis)"),
+                );
             }
             _ => {}
         }
         let dist_split = c.range("adaptivity.dist_split", a.dist_split, Range::NON_NEGATIVE);
         let dist_merge = c.range("adaptivity.dist_merge", a.dist_merge, Range::POSITIVE);
         if dist_merge <= dist_split {
-            c.fail("adaptivity.dist_merge", dist_merge, format!("must exceed adaptivity.dist_split = {dist_split} (hysteresis)"));
+            c.fail(
+                "adaptivity.dist_merge",
+                dist_merge,
+                format!("must exceed adaptivity.dist_split = {dist_split} (hysteresis)"),
+            );
         }
         let split_count = a.split_count.unwrap_or(3);
         if !(2..=64).contains(&split_count) {
-            c.fail("adaptivity.split_count", split_count, "must be an integer in [2, 64]");
+            c.fail(
+                "adaptivity.split_count",
+                split_count,
+                "must be an integer in [2, 64]",
+            );
         }
         Adaptivity {
             criterion: a.criterion.map_or(Criterion::Galilean, Criterion::from),
@@ -302,37 +428,75 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     let surface_tension = file.surface_tension.as_ref().map(|s| SurfaceTension {
         sigma: c.range("surface_tension.sigma", s.sigma, Range::NON_NEGATIVE),
         threshold: c.range("surface_tension.threshold", s.threshold, Range::POSITIVE),
-        air_resistance: c.opt("surface_tension.air_resistance", s.air_resistance, 0.0, Range::NON_NEGATIVE),
+        air_resistance: c.opt(
+            "surface_tension.air_resistance",
+            s.air_resistance,
+            0.0,
+            Range::NON_NEGATIVE,
+        ),
     });
 
     // [output]
     let fields = file.output.fields.clone().unwrap_or_else(|| {
-        vec![FieldName::Speed, FieldName::Density, FieldName::Pressure, FieldName::Layer]
+        vec![
+            FieldName::Speed,
+            FieldName::Density,
+            FieldName::Pressure,
+            FieldName::Layer,
+        ]
     });
     for (i, f) in fields.iter().enumerate() {
         if fields[..i].contains(f) {
-            c.fail(format!("output.fields[{i}]"), format!("\"{}\"", f.name()), "is listed twice");
+            c.fail(
+                format!("output.fields[{i}]"),
+                format!("\"{}\"", f.name()),
+                "is listed twice",
+            );
         }
         if f.pass_column().is_some() && adaptivity.is_none() {
-            c.fail(format!("output.fields[{i}]"), format!("\"{}\"", f.name()), "needs the [adaptivity] table (no pass computes it otherwise)");
+            c.fail(
+                format!("output.fields[{i}]"),
+                format!("\"{}\"", f.name()),
+                "needs the [adaptivity] table (no pass computes it otherwise)",
+            );
         }
     }
-    if file.output.path.as_deref().is_some_and(|p| p.trim().is_empty()) {
+    if file
+        .output
+        .path
+        .as_deref()
+        .is_some_and(|p| p.trim().is_empty())
+    {
         c.fail("output.path", "\"\"", "must not be empty");
     }
-    let output = Output { path: file.output.path.as_ref().map(Into::into), fields };
+    let output = Output {
+        path: file.output.path.as_ref().map(Into::into),
+        fields,
+    };
     c.finish()?;
 
     // Relations between valid values.
     for r in &fluid {
         let (min, max) = r.shape.bounds();
         if !inside(&domain, min, max) {
-            c.fail(&r.name, format!("{} .. {}", fmt_vec(min), fmt_vec(max)), format!("must lie inside the domain {} .. {}", fmt_vec(dmin), fmt_vec(dmax)));
+            c.fail(
+                &r.name,
+                format!("{} .. {}", fmt_vec(min), fmt_vec(max)),
+                format!(
+                    "must lie inside the domain {} .. {}",
+                    fmt_vec(dmin),
+                    fmt_vec(dmax)
+                ),
+            );
         }
     }
     for (i, a) in fluid.iter().enumerate() {
         if let Some(b) = fluid[..i].iter().find(|b| overlap(&a.shape, &b.shape)) {
-            c.fail(&a.name, format!("{:?}", a.shape), format!("overlaps {}; fluid shapes must not overlap", b.name));
+            c.fail(
+                &a.name,
+                format!("{:?}", a.shape),
+                format!("overlaps {}; fluid shapes must not overlap", b.name),
+            );
         }
     }
     c.finish()?;
@@ -378,7 +542,10 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     };
     let given = match (f.speed_of_sound, f.stiffness) {
         (Some(v), _) => Some(format!("fluid.speed_of_sound = {v} m/s")),
-        (None, Some(b)) => Some(format!("fluid.stiffness = {b} Pa (c0 = {:.4} m/s)", params.fluid.speed_of_sound)),
+        (None, Some(b)) => Some(format!(
+            "fluid.stiffness = {b} Pa (c0 = {:.4} m/s)",
+            params.fluid.speed_of_sound
+        )),
         _ => None,
     };
     if let Some(given) = given {
@@ -406,15 +573,28 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         }
     }
 
-    params.validate().map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
+    params
+        .validate()
+        .map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
 
     // Memory, before anything is allocated.
     let extra = adaptivity.map_or(0, |_| 3) + surface_tension.map_or(0, |_| 2);
-    let out_cols = 3 + output.fields.iter().map(|f| f.columns().len() as u64).sum::<u64>();
+    let out_cols = 3 + output
+        .fields
+        .iter()
+        .map(|f| f.columns().len() as u64)
+        .sum::<u64>();
     let est = estimate::estimate(&params, &fluid, &solids, extra, out_cols);
     for (r, n) in fluid.iter().zip(&est.per_region) {
         if *n == 0 {
-            return Err(SceneError::invalid(&r.name, format!("{:?}", r.shape), format!("holds no particle at spacing {} m; make it larger than one spacing", layers.spacing[r.layer.index()])));
+            return Err(SceneError::invalid(
+                &r.name,
+                format!("{:?}", r.shape),
+                format!(
+                    "holds no particle at spacing {} m; make it larger than one spacing",
+                    layers.spacing[r.layer.index()]
+                ),
+            ));
         }
     }
     let limit = estimate::system_memory();
@@ -424,7 +604,13 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             spacing,
             format!(
                 "gives {} fluid and {} boundary particles, which need about {} bytes ({}); this machine has {} bytes ({}) and ids allow at most {} particles; use a larger spacing or smaller shapes",
-                est.fluid(), est.boundary, est.bytes, human_bytes(est.bytes), limit, human_bytes(limit), u32::MAX
+                est.fluid(),
+                est.boundary,
+                est.bytes,
+                human_bytes(est.bytes),
+                limit,
+                human_bytes(limit),
+                u32::MAX
             ),
         ));
     }
@@ -432,7 +618,12 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         return Err(SceneError::invalid(
             "domain",
             format!("{} .. {}", fmt_vec(dmin), fmt_vec(dmax)),
-            format!("needs {} neighbour-grid cells at support {} m; at most {} are allowed: shrink the domain or enlarge fluid.spacing", est.grid_cells, layers.max_support(), sph_core::grid::MAX_CELLS),
+            format!(
+                "needs {} neighbour-grid cells at support {} m; at most {} are allowed: shrink the domain or enlarge fluid.spacing",
+                est.grid_cells,
+                layers.max_support(),
+                sph_core::grid::MAX_CELLS
+            ),
         ));
     }
 
@@ -495,7 +686,11 @@ impl Motion {
             speed = speed.max(r.velocity.length() + r.taylor_green.map_or(0.0, |t| t.amplitude));
         }
         let height = if hi > lo { hi - lo } else { 0.0 };
-        Self { height, g, top_speed: (2.0 * g * height).sqrt().max(speed) }
+        Self {
+            height,
+            g,
+            top_speed: (2.0 * g * height).sqrt().max(speed),
+        }
     }
 
     /// A warning when the given speed of sound lets the fluid compress by more than 3 % (or
@@ -518,12 +713,19 @@ impl Motion {
         Some(if c0 < self.top_speed {
             format!(
                 "{given} is below the expected top speed {:.3} m/s (sqrt(2 g H) for a {:.3} m column under |g| = {} m/s^2): the fluid will compress by about {:.0} % at rest and the run will stop as unstable once particles outrun sound; {advice}",
-                self.top_speed, self.height, self.g, 100.0 * hydro
+                self.top_speed,
+                self.height,
+                self.g,
+                100.0 * hydro
             )
         } else {
             format!(
                 "{given}: expected compression about {:.1} % (hydrostatic {:.1} % over a {:.3} m column, dynamic {:.1} % at {:.3} m/s); {advice}",
-                100.0 * expected, 100.0 * hydro, self.height, 100.0 * dynamic, self.top_speed
+                100.0 * expected,
+                100.0 * hydro,
+                self.height,
+                100.0 * dynamic,
+                self.top_speed
             )
         })
     }
