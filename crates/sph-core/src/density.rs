@@ -3,25 +3,24 @@
 //! from Tait's equation (eq 13).
 
 use crate::boundary::Boundary;
-use crate::domain::Domain;
 use crate::eos::Tait;
 use crate::grid::NeighborLists;
 use crate::kernel::Kernel;
-use crate::math::Real;
+use crate::params::SimParams;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Computes `density` and `pressure` of every particle.
 pub(crate) fn density_and_pressure<K: Kernel>(
     k: &[K; 2],
-    domain: &Domain,
-    rest_density: Real,
+    params: &SimParams,
     eos: &Tait,
     nb: &NeighborLists,
     boundary: &Boundary,
     bnb: &NeighborLists,
     p: &mut Particles,
 ) {
+    let (domain, rest_density) = (&params.domain, params.fluid.rest_density);
     let (x, mass, layer) = (&p.x, &p.mass, &p.layer);
     p.density
         .par_iter_mut()

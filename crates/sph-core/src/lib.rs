@@ -73,7 +73,8 @@ pub use force::surface_tension::{self, SurfaceTensionConfig, SurfaceTensionModel
 pub use kernel::{Kernel, KernelKind};
 pub use math::{Real, Vec3};
 pub use params::{
-    BoundaryModel, FluidParams, LayerParams, NegativePressure, ParamError, SimParams, TimeStepping, TwoScaleForm,
+    BoundaryModel, FluidParams, LayerParams, NegativePressure, ParamError, SimParams, TimeStepping,
+    TwoScaleForm,
 };
 pub use particles::{ColumnId, Layer, NewParticle, ParticleId, Particles};
 pub use pass::{Force, Pass, PassOutcome, Stage, StepContext};

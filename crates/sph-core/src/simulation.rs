@@ -373,7 +373,7 @@ impl Simulation {
         let kernel = self.params.kernel;
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            density_and_pressure(&k, &self.params.domain, self.params.fluid.rest_density, &eos,
+            density_and_pressure(&k, &self.params, &eos,
                 &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());

@@ -18,8 +18,16 @@ fn run(across: usize) -> (usize, f64, Vec<(f64, f64)>) {
 fn surge_front_within_ten_percent_at_two_resolutions() {
     for across in [20, 40] {
         let (n, err, h) = run(across);
-        println!("Martin & Moyce, {across} particles across a ({n} fluid particles): mean relative front error {:.2} % for T <= 3", 100.0 * err);
-        println!("  (T, Z): {:?}", h.iter().map(|(t, z)| (format!("{t:.2}"), format!("{z:.3}"))).collect::<Vec<_>>());
+        println!(
+            "Martin & Moyce, {across} particles across a ({n} fluid particles): mean relative front error {:.2} % for T <= 3",
+            100.0 * err
+        );
+        println!(
+            "  (T, Z): {:?}",
+            h.iter()
+                .map(|(t, z)| (format!("{t:.2}"), format!("{z:.3}")))
+                .collect::<Vec<_>>()
+        );
         assert!(err < 0.10, "{across} across: mean relative error {err}");
     }
 }

@@ -284,8 +284,11 @@ pub fn martin_moyce(across: usize, tank_len: Real) -> SimParams {
     let s = MM_A / across as Real;
     let slab = 4.0 * s;
     let wall = 3.0 * s;
-    let domain = Domain::new(Vec3::new(-wall, 0.0, -wall), Vec3::new(tank_len + wall, slab, 3.0 * MM_A))
-        .with_periodic([false, true, false]);
+    let domain = Domain::new(
+        Vec3::new(-wall, 0.0, -wall),
+        Vec3::new(tank_len + wall, slab, 3.0 * MM_A),
+    )
+    .with_periodic([false, true, false]);
     let mut p = SimParams::new(domain, s);
     p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 2.0 * MM_A).sqrt();
     p.fluid.viscosity = 1e-3;
@@ -343,5 +346,8 @@ pub fn surge_error(history: &[(Real, Real)], t_max: Real) -> Real {
     let ts: Vec<Real> = history.iter().map(|h| h.0).collect();
     let zs: Vec<Real> = history.iter().map(|h| h.1).collect();
     let pts: Vec<&Vec<Real>> = rows.iter().filter(|r| r[0] <= t_max).collect();
-    pts.iter().map(|r| (interp(&ts, &zs, r[0]) - r[1]).abs() / r[1]).sum::<Real>() / pts.len() as Real
+    pts.iter()
+        .map(|r| (interp(&ts, &zs, r[0]) - r[1]).abs() / r[1])
+        .sum::<Real>()
+        / pts.len() as Real
 }
