@@ -307,9 +307,9 @@ mod tests {
         }
         let order: Vec<u32> = vec![3, 1, 6, 0, 2, 5, 4];
         p.permute(&order);
-        for k in 0..p.len() {
+        for (k, &o) in order.iter().enumerate() {
             let old = p.id[k].0 as usize;
-            assert_eq!(old, order[k] as usize);
+            assert_eq!(old, o as usize);
             assert_eq!(p.x[k], Vec3::splat(old as Real));
             assert_eq!(p.v[k], Vec3::X * old as Real);
             assert_eq!(p.mass[k], 1.0 + old as Real);

@@ -1,6 +1,8 @@
 //! Helpers shared by the physics contract tests: reference data, standard scenes, and shape
 //! measures of drops.
 #![allow(dead_code)]
+// 3x3 matrix code reads better with indices.
+#![allow(clippy::needless_range_loop)]
 
 use sph_core::{
     Domain, FluidBlock, Layer, NegativePressure, Particles, Real, SimParams, Simulation,
@@ -91,8 +93,6 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
         let ss = spacing / 3f64.cbrt();
         let small_top = (0.5 * depth / ss).round() * ss;
         let large_rows = ((depth - small_top) / spacing).round();
-        let slab_s = (slab / ss).floor() * ss;
-        assert!((slab_s - slab).abs() < 1e-9 || true);
         b = b
             .fluid_block(block(
                 Vec3::ZERO,
