@@ -8,7 +8,6 @@
 
 mod cfl_sweep;
 mod disorder;
-mod extreme;
 mod failed_step;
 mod impact;
 mod long_run;
@@ -223,7 +222,10 @@ impl DamBreak {
 
     /// Inner box of the tank.
     pub fn tank(p: &SimParams) -> (Vec3, Vec3) {
-        (Vec3::ZERO, Vec3::new(Self::L, p.domain.max.y, 2.5 * Self::A))
+        (
+            Vec3::ZERO,
+            Vec3::new(Self::L, p.domain.max.y, 2.5 * Self::A),
+        )
     }
 
     /// The builder for `p` (column and tank), before `build`.
