@@ -1,71 +1,92 @@
 //! Hydrostatic tank: pressure against `p = rho0 g (H - z)`
 //! (`shared/refdata/analytic_hydrostatic_pysph_tank.csv`, pysph `hydrostatic_tank.py` after
-//! Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057, §6).
+//! Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057, §6), after the acoustic transient has
+//! died out (gravity ramped in over 2 sqrt(H/g), then 6 sqrt(H/g) more).
 
 mod common;
 
 use common::{hydrostatic_tank, interp, read_csv};
-use sph_core::{Real, Simulation};
+use sph_core::{Layer, Real, Simulation};
 
 struct Measured {
     rms_pressure: Real,
+    bias: Real,
     mean_density_error: Real,
     max_speed: Real,
 }
 
-fn settle_and_measure(sim: &mut Simulation, depth: Real, t_end: Real) -> Measured {
+/// Pressure error `(p - p_exact)/(rho0 g H)` of the particles selected by `pick`.
+fn measure(sim: &Simulation, depth: Real, pick: impl Fn(usize) -> bool) -> Measured {
     let (_, rows) = read_csv("analytic_hydrostatic_pysph_tank.csv");
-    // The table is for H = 0.9; it is used in the scaled form p/(rho g H) against z/H.
+    // The table is for H = 0.9, used in its scaled form p/(rho g H) against z/H.
     let zh: Vec<Real> = rows.iter().map(|r| r[0] / 0.9).collect();
     let ph: Vec<Real> = rows.iter().map(|r| r[2]).collect();
-    sim.run_until(t_end).unwrap();
     let p = sim.particles();
     let rho0 = sim.params().fluid.rest_density;
     let g = sim.params().gravity.length();
-    let n = p.len() as Real;
-    let mut sq = 0.0;
-    for i in 0..p.len() {
-        let exact = interp(&zh, &ph, p.x[i].z / depth);
-        let err = p.pressure[i] / (rho0 * g * depth) - exact;
-        sq += err * err;
-    }
-    let mean_density_error = p
-        .density
+    let idx: Vec<usize> = (0..p.len()).filter(|&i| pick(i)).collect();
+    let n = idx.len() as Real;
+    let err: Vec<Real> = idx
         .iter()
-        .map(|r| (r / rho0 - 1.0).abs())
-        .sum::<Real>()
-        / n;
-    let max_speed = p.v.iter().map(|v| v.length()).fold(0.0, Real::max);
+        .map(|&i| p.pressure[i] / (rho0 * g * depth) - interp(&zh, &ph, p.x[i].z / depth))
+        .collect();
     Measured {
-        rms_pressure: (sq / n).sqrt(),
-        mean_density_error,
-        max_speed,
+        rms_pressure: (err.iter().map(|e| e * e).sum::<Real>() / n).sqrt(),
+        bias: err.iter().sum::<Real>() / n,
+        mean_density_error: idx.iter().map(|&i| (p.density[i] / rho0 - 1.0).abs()).sum::<Real>() / n,
+        max_speed: idx.iter().map(|&i| p.v[i].length()).fold(0.0, Real::max),
     }
 }
 
-#[test]
-fn still_tank_matches_hydrostatic_pressure() {
-    let depth = 0.9;
-    let mut sim = hydrostatic_tank(0.03, 1.0, depth, false);
-    let m = settle_and_measure(&mut sim, depth, 8.0);
-    let vref = (1.0f64 * depth).sqrt();
+fn report(what: &str, sim: &Simulation, m: &Measured, vref: Real) {
     println!(
-        "uniform tank: {} particles, RMS pressure error {:.4}, mean density error {:.5}, max speed {:.5} ({:.3} % of sqrt(gH))",
+        "{what}: {} particles, RMS pressure error {:.4} (bias {:+.4}), mean density error {:.5}, max speed {:.5} m/s ({:.3} % of sqrt(gH))",
         sim.particles().len(),
         m.rms_pressure,
+        m.bias,
         m.mean_density_error,
         m.max_speed,
         100.0 * m.max_speed / vref
     );
-    assert!(
-        m.rms_pressure < 0.02,
-        "RMS pressure error {}",
-        m.rms_pressure
-    );
-    assert!(
-        m.mean_density_error < 0.01,
-        "mean density error {}",
-        m.mean_density_error
-    );
+}
+
+const DEPTH: Real = 0.9;
+const SETTLE: Real = 8.0 * 0.948_683_298_050_513_8; // 8 sqrt(H/g)
+
+#[test]
+fn still_tank_matches_hydrostatic_pressure() {
+    let mut sim = hydrostatic_tank(0.03, 1.0, DEPTH, false);
+    sim.run_until(SETTLE).unwrap();
+    let m = measure(&sim, DEPTH, |_| true);
+    let vref = DEPTH.sqrt();
+    report("uniform tank", &sim, &m, vref);
+    assert!(m.rms_pressure < 0.02, "RMS pressure error {}", m.rms_pressure);
+    assert!(m.mean_density_error < 0.01, "mean density error {}", m.mean_density_error);
     assert!(m.max_speed < 0.01 * vref, "spurious speed {}", m.max_speed);
+}
+
+/// Small particles below, Large above: the same profile within 3 %, and no spurious flow at
+/// the layer interface beyond the bound of the uniform tank.
+#[test]
+fn two_layer_tank_matches_hydrostatic_pressure() {
+    let mut sim = hydrostatic_tank(0.03, 1.0, DEPTH, true);
+    sim.run_until(SETTLE).unwrap();
+    let vref = DEPTH.sqrt();
+    let all = measure(&sim, DEPTH, |_| true);
+    report("two-layer tank", &sim, &all, vref);
+    let p = sim.particles();
+    let interface = p
+        .x
+        .iter()
+        .zip(&p.layer)
+        .filter(|(_, l)| **l == Layer::Large)
+        .map(|(x, _)| x.z)
+        .fold(Real::MAX, Real::min);
+    let band = 2.0 * sim.layers().support[0];
+    let near = measure(&sim, DEPTH, |i| (p.x[i].z - interface).abs() < band);
+    report("  within two supports of the interface", &sim, &near, vref);
+    assert!(all.rms_pressure < 0.03, "RMS pressure error {}", all.rms_pressure);
+    assert!(near.rms_pressure < 0.03, "RMS pressure error at the interface {}", near.rms_pressure);
+    assert!(all.max_speed < 0.01 * vref, "spurious speed {}", all.max_speed);
+    assert_eq!(p.count_per_layer().iter().sum::<usize>(), p.len());
 }

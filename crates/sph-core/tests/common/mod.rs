@@ -59,11 +59,18 @@ pub fn interp(xs: &[Real], ys: &[Real], x: Real) -> Real {
     *ys.last().unwrap()
 }
 
-/// A still tank after pysph `hydrostatic_tank.py` (Adami, Hu & Adams 2012, §6): depth `h`,
-/// `|g| = 1`, `c0 = 10 sqrt(g H)`, as a thin slab periodic in y. `small_below` puts Small
-/// particles in the lower half of the water column and Large ones above.
+/// A still tank after pysph `hydrostatic_tank.py` (Adami, Hu & Adams 2012, §6; the
+/// parameters of `shared/refdata/analytic_hydrostatic_pysph_tank.csv`): depth `depth`,
+/// `|g| = 1`, `c0 = 10 sqrt(g H)`, Re = sqrt(gH) H / nu = 100, as a thin slab periodic in y.
+/// Gravity is ramped in over `2 sqrt(H/g)` (pysph's `tdamp`). `small_below` fills the lower
+/// half of the column with Small particles and the upper half with Large ones.
+///
+/// The support is 2.2 spacings (smoothing length 1.1 dx): at 2.0 the cubic spline's
+/// lattice gradient sum `-sum V x_z dW/dz` is 1.020 instead of 1, which shows as a uniform
+/// 2 % pressure deficit in this test (measured: RMS 1.99 %, bias -2.0 %); at 2.2 it is 1.0016.
 pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bool) -> Simulation {
-    let slab = 4.0 * spacing;
+    let support_factor = 2.2;
+    let slab = (2.0 * support_factor * spacing / spacing).ceil() * spacing;
     let margin = 3.0 * spacing;
     let domain = Domain::new(
         Vec3::new(-margin, 0.0, -margin),
@@ -71,45 +78,34 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
     )
     .with_periodic([false, true, false]);
     let mut p = SimParams::new(domain, spacing);
+    p.support_factor = support_factor;
     p.gravity = Vec3::new(0.0, 0.0, -1.0);
-    p.fluid.speed_of_sound = 10.0 * depth.sqrt();
-    p.fluid.artificial_viscosity = 0.1;
-    p.gravity_ramp = 2.0 * (depth / 1.0).sqrt();
+    let vref = depth.sqrt();
+    p.fluid.speed_of_sound = 10.0 * vref;
+    p.fluid.viscosity = p.fluid.rest_density * vref * depth / 100.0;
+    p.fluid.artificial_viscosity = 0.0;
+    p.gravity_ramp = 2.0 * depth.sqrt();
     let mut b = SimulationBuilder::new(p).solid(Solid::Tank {
         min: Vec3::ZERO,
         max: Vec3::new(width, slab, depth * 1.4),
         open_top: true,
     });
-    let block = |min: Vec3, max: Vec3, layer| FluidBlock {
-        min,
-        max,
-        layer,
-        velocity: Vec3::ZERO,
-        material: 0,
-    };
+    let block = |min: Vec3, max: Vec3, layer| FluidBlock { min, max, layer, velocity: Vec3::ZERO, material: 0 };
     if small_below {
-        // A Small layer spacing does not divide the depth evenly: fill the lower half with
-        // whole Small rows and the rest with Large rows, touching.
+        // Whole Small rows fill the lower half; Large rows the rest, touching. The slab is a
+        // whole number of Small spacings too only approximately, so the Small block spans it.
         let ss = spacing / 3f64.cbrt();
         let small_top = (0.5 * depth / ss).round() * ss;
         let large_rows = ((depth - small_top) / spacing).round();
         b = b
-            .fluid_block(block(
-                Vec3::ZERO,
-                Vec3::new(width, slab, small_top),
-                Layer::Small,
-            ))
+            .fluid_block(block(Vec3::ZERO, Vec3::new(width, slab, small_top), Layer::Small))
             .fluid_block(block(
                 Vec3::new(0.0, 0.0, small_top),
                 Vec3::new(width, slab, small_top + large_rows * spacing),
                 Layer::Large,
             ));
     } else {
-        b = b.fluid_block(block(
-            Vec3::ZERO,
-            Vec3::new(width, slab, depth),
-            Layer::Large,
-        ));
+        b = b.fluid_block(block(Vec3::ZERO, Vec3::new(width, slab, depth), Layer::Large));
     }
     b.build().unwrap()
 }
