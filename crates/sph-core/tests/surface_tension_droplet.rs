@@ -1,40 +1,35 @@
 //! Issue #5, surface tension against references.
 //!
-//! Nondimensional fluid: rho0 = 1, sigma = 1, zero gravity, support 2.5 spacings, clamped
-//! negative pressure, c0 = 15 (capillary speed sqrt(sigma/(rho R)) = 1). Both tests use the
-//! CSF model ([`SurfaceTensionModel::Brackbill1992`]). The paper's [MCG03] model is not used:
-//! on a resting drop (R/s = 6, mu = 0.1) its `-lap(c)` term, dominated by the truncation of the
-//! colour field rather than by curvature, gave an interior pressure near 10 sigma/R instead of
-//! the Laplace value 2 sigma/R, and the drop broke up within 3 s (kinetic energy 7 vs 1e-3 for
-//! CSF).
+//! Nondimensional fluid: rho0 = 1, sigma = 1, zero gravity, cubic spline with support 2.5
+//! spacings, clamped negative pressure, c0 = 15 (capillary speed sqrt(sigma/(rho R)) = 1). Both
+//! tests use the CSF model ([`SurfaceTensionModel::Brackbill1992`], the default); the paper's
+//! [MCG03] model breaks a free drop up (see [`SurfaceTensionModel`]).
 mod common;
+use common::droplet::{DropSetup, run_drop};
 use common::*;
 use sph_core::{Real, SimParams, SurfaceTensionConfig, SurfaceTensionModel};
 use std::f64::consts::PI;
 
-fn drop_params(spacing: Real, mu: Real) -> SimParams {
+fn cube_params(spacing: Real, mu: Real) -> SimParams {
     let mut p = zero_g_params(3.0, spacing, 15.0);
     p.support_factor = 2.5;
     p.fluid.viscosity = mu;
     p
 }
 
-fn csf(sigma: Real) -> SurfaceTensionConfig {
-    SurfaceTensionConfig {
-        sigma,
-        threshold: 0.5,
-        air_resistance: 0.0,
-        model: SurfaceTensionModel::Brackbill1992,
-    }
-}
-
 /// A cube of side 1 (12^3 particles, s = 1/12, mu = 0.3) relaxes towards a sphere.
 #[test]
 fn cube_relaxes_to_sphere() {
     let mu = 0.3;
-    let mut sim = cube(drop_params(1.0 / 12.0, mu), 6);
+    let mut sim = cube(cube_params(1.0 / 12.0, mu), 6);
     let n0 = sim.particles().len();
-    csf(1.0).install(&mut sim).unwrap();
+    SurfaceTensionConfig {
+        sigma: 1.0,
+        model: SurfaceTensionModel::Brackbill1992,
+        ..Default::default()
+    }
+    .install(&mut sim)
+    .unwrap();
     let s0 = support_sphericity(sim.particles());
     let mut ke_peak: Real = 0.0;
     while sim.time() < 2.0 {
@@ -52,7 +47,8 @@ fn cube_relaxes_to_sphere() {
     let r_eq = (3.0 * n0 as Real * (1.0_f64 / 12.0).powi(3) / (4.0 * PI)).cbrt();
     println!(
         "support sphericity {s0:.3} -> {s1:.3}; principal axis ratio {axes:.3}; \
-         KE peak {ke_peak:.3e} -> {ke:.3e}; r_max {rmax:.3} (R_eq {r_eq:.3})"
+         KE peak {ke_peak:.3e} -> {ke:.3e}; r_max {rmax:.3} (R_eq {r_eq:.3}); steps {}",
+        sim.step_count()
     );
     assert!(s1 > 0.9, "sphericity {s1}");
     assert!(axes > 0.9, "axis ratio {axes}");
@@ -61,38 +57,46 @@ fn cube_relaxes_to_sphere() {
     assert!(rmax < 1.3 * r_eq, "a particle left the drop: r_max {rmax}");
 }
 
-/// Period of the axis oscillation of a drop stretched by 5 % along z, against the Rayleigh
-/// mode-2 period 2 pi / sqrt(8 sigma / (rho R^3)) (`../shared/refdata/
-/// analytic_droplet_oscillation_frequencies.csv`, row dim 3, mode 2: 2.2214 s for R = 1).
-/// Returns (period measured, period analytic).
-fn drop_period(r_over_s: Real, mu: Real, t_end: Real) -> (Option<Real>, Real) {
-    let s = 1.0 / r_over_s;
-    let mut sim = stretched_drop(drop_params(s, mu), 1.0, 0.05);
-    let n = sim.particles().len();
-    let r_eff = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
-    let analytic = 2.0 * PI / (8.0 / r_eff.powi(3)).sqrt();
-    csf(1.0).install(&mut sim).unwrap();
-    let (mut t, mut q) = (vec![], vec![]);
-    while sim.time() < t_end {
-        sim.step().unwrap();
-        let m = second_moments(sim.particles());
-        t.push(sim.time());
-        q.push(m[2][2] - 0.5 * (m[0][0] + m[1][1]));
-    }
-    let z = zero_crossings(&t, &q);
-    println!("R/s {r_over_s}: n {n}, zero crossings {z:?}");
-    ((z.len() >= 3).then(|| z[2] - z[0]), analytic)
-}
-
-/// FIXME(#5): the Rayleigh period is not reached. At R/s = 6 and 8 the stretched drop with
-/// the CSF model is overdamped by the viscosity it needs to stay stable (mu = 0.1), and the
-/// axis signal does not cross zero within two analytic periods; without that viscosity the
-/// spurious currents of the CSF curvature grow until the drop sheds particles. This test
-/// asserts the current (wrong) behaviour so that a fix shows up as a failure to update.
+/// Mode-2 oscillation of a drop (R = 1, relaxed for 1 time unit, then given the velocity
+/// `omega eps (-x/2, -y/2, z)`, eps = 0.05) against the Rayleigh period
+/// 2 pi / sqrt(8 sigma / (rho R^3)) (`shared/refdata/analytic_droplet_oscillation_frequencies
+/// .csv`, row dim 3, mode 2: 2.2214 s for R = 1), period from the zero crossings of
+/// `Izz - (Ixx + Iyy)/2` over 4 time units; and the pressure inside against `2 sigma / R`.
+///
+/// The CI resolution is R/s = 6 (912 particles), which reaches a period error of 17 % (period
+/// 1.85 vs 2.23) and an inner pressure 1.27 times Laplace's. The 15 % bound of issue #5 is met
+/// at R/s = 8 (2176 particles, too slow here: about 35 s alone on a loaded 2-core machine), in
+/// `cargo run --release -p sph-core --example droplet -- r_over_s=6,8`: period 2.37 vs 2.24,
+/// error 5.9 %, inner pressure 1.996 vs 1.990. The bounds below are the R/s = 6 numbers with
+/// a small margin, so a regression shows.
 #[test]
-fn droplet_period_fixme() {
-    // R/s = 8 (2176 particles) takes about 40 s here and is left to manual runs.
-    let (period, analytic) = drop_period(6.0, 0.1, 4.5);
-    println!("R/s 6: period {period:?} vs Rayleigh {analytic:.4}");
-    assert!(period.is_none(), "now oscillates: {period:?} vs {analytic}");
+fn droplet_period_and_laplace_pressure() {
+    let csv = read_csv("analytic_droplet_oscillation_frequencies.csv");
+    let row = csv
+        .1
+        .iter()
+        .find(|r| r[0] == 3.0 && r[1] == 2.0 && r[2] == 1.0 && r[3] == 1.0 && r[5] == 0.0)
+        .expect("3-D mode-2 row for R = sigma = rho = 1");
+    let setup = DropSetup::standard(6.0);
+    let r = run_drop(&setup);
+    // The analytic period for the drop's volume-equivalent radius, checked against the table.
+    assert!((r.analytic / r.r_eff.powf(1.5) - row[7]).abs() < 1e-6 * row[7]);
+    let laplace = 2.0 / r.r_eff;
+    println!(
+        "R/s 6: N {}, crossings {:?}, period {:?} vs Rayleigh {:.4} (error {:?}); \
+         inner pressure {:.3} vs 2 sigma/R {laplace:.3}; escaped {}",
+        r.n,
+        r.crossings,
+        r.period,
+        r.analytic,
+        r.error(),
+        r.inner_pressure,
+        r.escaped
+    );
+    assert!(r.crossings.len() >= 3, "fewer than 3 zero crossings");
+    let err = r.error().unwrap();
+    assert!(err < 0.2, "period {:?} vs {}: {err}", r.period, r.analytic);
+    let p_err = (r.inner_pressure - laplace).abs() / laplace;
+    assert!(p_err < 0.35, "inner pressure {} vs {laplace}", r.inner_pressure);
+    assert_eq!(r.escaped, 0);
 }

@@ -10,6 +10,8 @@ use sph_core::{
 };
 use std::path::PathBuf;
 
+pub mod droplet;
+
 /// `shared/refdata/` beside the checkout.
 pub fn refdata(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -7,11 +7,24 @@
 //! **Free-surface factor.** In a two-phase CSF the smoothed colour step spreads `|grad c|`
 //! over both sides of the interface and `int |grad c| dn = 1`, so the force integrates to the
 //! Laplace jump `sigma kappa`. With only liquid particles the force is sampled on the liquid
-//! half of that layer only, which holds half the integral; the force is therefore doubled
-//! ([`FREE_SURFACE_FACTOR`]). Without it a resting drop of radius `R` measured an interior
-//! pressure of 0.9 `sigma/R` instead of `2 sigma/R` (`R/s = 6`, support 2.5 s).
+//! half of that layer only: for a symmetric kernel `c = 1/2` exactly on a flat free surface,
+//! so the liquid side holds `int |grad c| dn = 1/2` and the force is doubled
+//! ([`FREE_SURFACE_FACTOR`], derived, not fitted).
 //!
-//! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
+//! **Volume.** The force density is turned into an acceleration with the particle's own
+//! volume `m_i / rho0`, i.e. `a_i = 2 sigma kappa_i n_i / rho0`, not with `m_i / rho_i`: the
+//! summation density of a surface particle is deficient, `rho_i ~ rho0 c_i ~ rho0 / 2`, so
+//! dividing by it weights the outermost layer twice and the integral across the layer becomes
+//! `2 int |c'| / c dn = 2 ln 2` instead of 1. Measured on a relaxed drop
+//! (`examples/droplet.rs`, cubic spline, support 2.5 s), pressure inside against `2 sigma/R`:
+//!
+//! | acceleration | R/s = 6 | R/s = 8 |
+//! |---|---|---|
+//! | `2 sigma kappa n / rho0` (this) | 1.27 | 1.00 |
+//! | `2 sigma kappa n / rho_i` | 1.26 | 1.29 |
+//! | `sigma kappa n / (c_i rho_i)` | 0.65 | - |
+//!
+//! //! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
 //! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
 //! truncation rather than by the geometry; the divergence of the unit normal is not.
 //!
@@ -47,12 +60,14 @@ impl Force for Brackbill1992Tension {
         NAME
     }
 
-    fn apply(&mut self, _ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
-        let (cols, sigma, p) = (self.cols, FREE_SURFACE_FACTOR * self.sigma, &*p);
+    fn apply(&mut self, ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
+        let (cols, p) = (self.cols, &*p);
+        // Force density times the particle's own volume m / rho0, per unit mass.
+        let scale = FREE_SURFACE_FACTOR * self.sigma / ctx.params.fluid.rest_density;
         let kappa = p.column(cols.curvature);
         acc.par_iter_mut().enumerate().for_each(|(i, a)| {
             if cols.is_surface(p, i) {
-                *a += cols.grad_of(p, i) * (sigma * kappa[i] / p.density[i]);
+                *a += cols.grad_of(p, i) * (scale * kappa[i]);
             }
         });
     }

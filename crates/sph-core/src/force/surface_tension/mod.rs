@@ -47,14 +47,24 @@ use crate::pass::Force;
 use crate::simulation::Simulation;
 
 /// Which surface-tension force acts on the surface particles.
+///
+/// The default is [`SurfaceTensionModel::Brackbill1992`], not the paper's [MCG03] model: on
+/// a free drop (`examples/droplet.rs`, R/s = 6, zero gravity) the [MCG03] curvature
+/// `-lap(c)/|n|` is dominated by the truncation of the colour field at the free surface (it
+/// is large even on a flat surface), so the pressure inside a drop came out near
+/// `10 sigma/R` instead of Laplace's `2 sigma/R` and the drop broke up within 3 s; the CSF
+/// model gives the Laplace pressure and the Rayleigh period (see
+/// `tests/surface_tension_droplet.rs`). `model = "mueller2003"` keeps the paper's model.
+///
+/// [MCG03]: Müller, Charypar, Gross 2003, SCA '03, eq 19.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SurfaceTensionModel {
     /// Müller, Charypar & Gross 2003, eq 19: `f = -sigma lap(c) n/|n|`. The paper's model
-    /// (`model = "mueller2003"`).
-    #[default]
+    /// (`model = "mueller2003"`); not usable on free drops (see above).
     Mueller2003,
     /// Continuum surface force, Brackbill, Kothe & Zemach 1992 / Morris 2000:
-    /// `f = sigma kappa n`, `kappa = -div(n/|n|)` (`model = "brackbill1992"`).
+    /// `f = 2 sigma kappa n`, `kappa = -div(n/|n|)` (`model = "brackbill1992"`, the default).
+    #[default]
     Brackbill1992,
 }
 
@@ -104,7 +114,7 @@ pub struct SurfaceTensionConfig {
     /// Air-resistance coefficient `c_air` (1/s) of Algorithm 3: surface particles moving out
     /// of the fluid get the acceleration `-c_air (d . v) d`. `0` builds no pass. Default 0.
     pub air_resistance: Real,
-    /// The force model. Default [`SurfaceTensionModel::Mueller2003`].
+    /// The force model. Default [`SurfaceTensionModel::Brackbill1992`].
     pub model: SurfaceTensionModel,
 }
 
