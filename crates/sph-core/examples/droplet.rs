@@ -18,8 +18,14 @@ fn main() {
     let mut setup = DropSetup::standard(8.0);
     let mut trace = false;
     for arg in std::env::args().skip(1) {
-        let (key, value) = arg.split_once('=').unwrap_or_else(|| panic!("{arg}: want key=value"));
-        let num = || value.parse::<Real>().unwrap_or_else(|_| panic!("{arg}: not a number"));
+        let (key, value) = arg
+            .split_once('=')
+            .unwrap_or_else(|| panic!("{arg}: want key=value"));
+        let num = || {
+            value
+                .parse::<Real>()
+                .unwrap_or_else(|_| panic!("{arg}: not a number"))
+        };
         match key {
             "r_over_s" => {
                 resolutions = value.split(',').map(|v| v.parse().unwrap()).collect();
@@ -59,7 +65,8 @@ fn main() {
             crossings.join(", "),
             r.period.map_or("none".into(), |p| format!("{p:.4}")),
             r.analytic,
-            r.error().map_or("-".into(), |e| format!("{:.1} %", 100.0 * e)),
+            r.error()
+                .map_or("-".into(), |e| format!("{:.1} %", 100.0 * e)),
             r.inner_pressure,
             2.0 / r.r_eff,
             r.escaped,

@@ -82,15 +82,16 @@ fn one_step_slows_exactly_the_outward_surface_particles() {
     assert_eq!(AirResistancePass::delta_v(5.0, 1e-3, d, -v), Vec3::ZERO);
 }
 
-/// A dam break (water column 0.05 x 0.05 x 0.10 m, s = 6.25 mm, 1024 particles) runs up the far wall of a
-/// 0.2 m tank; counts the distinct particles that ever rise above 0.12 m.
+/// A dam break (water column 0.05 x 0.05 x 0.10 m, s = 6.25 mm, 1024 particles) runs up the
+/// far wall of a 0.2 m tank; counts the distinct particles that ever rise above 0.12 m.
 fn splash_count(c_air: Real) -> usize {
     let s = 0.00625;
     let mut params = SimParams::new(
         Domain::new(Vec3::new(-0.03, -0.03, -0.03), Vec3::new(0.23, 0.08, 0.4)),
         s,
     );
-    params.fluid.speed_of_sound = 15.0;
+    // c0 = 10 sqrt(g H) for the 0.1 m column (the usual weakly compressible choice).
+    params.fluid.speed_of_sound = 10.0 * (9.81_f64 * 0.1).sqrt();
     let mut sim = SimulationBuilder::new(params)
         .fluid_block(FluidBlock {
             min: Vec3::ZERO,

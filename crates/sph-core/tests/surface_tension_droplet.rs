@@ -97,6 +97,10 @@ fn droplet_period_and_laplace_pressure() {
     let err = r.error().unwrap();
     assert!(err < 0.2, "period {:?} vs {}: {err}", r.period, r.analytic);
     let p_err = (r.inner_pressure - laplace).abs() / laplace;
-    assert!(p_err < 0.35, "inner pressure {} vs {laplace}", r.inner_pressure);
+    assert!(
+        p_err < 0.35,
+        "inner pressure {} vs {laplace}",
+        r.inner_pressure
+    );
     assert_eq!(r.escaped, 0);
 }

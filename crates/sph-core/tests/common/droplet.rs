@@ -83,7 +83,8 @@ pub struct DropResult {
 impl DropResult {
     /// Relative period error, `None` without a period.
     pub fn error(&self) -> Option<Real> {
-        self.period.map(|p| (p - self.analytic).abs() / self.analytic)
+        self.period
+            .map(|p| (p - self.analytic).abs() / self.analytic)
     }
 }
 
@@ -145,7 +146,10 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
         }
     }
     // Q starts at zero: skip the first eighth of a period.
-    let skip = t.iter().position(|tk| *tk > 0.125 * analytic).unwrap_or(t.len());
+    let skip = t
+        .iter()
+        .position(|tk| *tk > 0.125 * analytic)
+        .unwrap_or(t.len());
     let crossings: Vec<Real> = zero_crossings(&t[skip..], &q[skip..]);
     let mut samples: Vec<(Real, Real)> = vec![];
     for (tk, qk) in t.iter().zip(&q) {
@@ -158,7 +162,10 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     });
     let p = sim.particles();
     let c = centroid(p);
-    let escaped = p.x.iter().filter(|x| (**x - c).length() > 1.5 * r_eff).count();
+    let escaped =
+        p.x.iter()
+            .filter(|x| (**x - c).length() > 1.5 * r_eff)
+            .count();
     DropResult {
         n,
         r_eff,
