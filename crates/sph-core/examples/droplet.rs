@@ -58,7 +58,7 @@ fn main() {
         let crossings: Vec<String> = r.crossings.iter().map(|c| format!("{c:.3}")).collect();
         println!(
             "R/s {r_over_s}: N {} steps {} ({:.1} s wall); crossings [{}]; period {} vs \
-             Rayleigh {:.4} (error {}); inner pressure {:.3} vs 2 sigma/R {:.3}; escaped {}",
+             Rayleigh {:.4} (error {}); inner pressure {:.3} vs 2 sigma/R {:.3}; shed in relaxation {}, escaped {}",
             r.n,
             r.steps,
             t0.elapsed().as_secs_f64(),
@@ -69,6 +69,7 @@ fn main() {
                 .map_or("-".into(), |e| format!("{:.1} %", 100.0 * e)),
             r.inner_pressure,
             2.0 / r.r_eff,
+            r.shed,
             r.escaped,
         );
         if trace {

@@ -57,7 +57,8 @@ fn cube_relaxes_to_sphere() {
     assert!(rmax < 1.3 * r_eq, "a particle left the drop: r_max {rmax}");
 }
 
-/// Mode-2 oscillation of a drop (R = 1, relaxed for 1 time unit, then given the velocity
+/// Mode-2 oscillation of a drop (R = 1, relaxed for 1 time unit, particles it shed then removed,
+/// then given the velocity
 /// `omega eps (-x/2, -y/2, z)`, eps = 0.05) against the Rayleigh period
 /// 2 pi / sqrt(8 sigma / (rho R^3)) (`shared/refdata/analytic_droplet_oscillation_frequencies
 /// .csv`, row dim 3, mode 2: 2.2214 s for R = 1), period from the zero crossings of
@@ -84,13 +85,14 @@ fn droplet_period_and_laplace_pressure() {
     let laplace = 2.0 / r.r_eff;
     println!(
         "R/s 6: N {}, crossings {:?}, period {:?} vs Rayleigh {:.4} (error {:?}); \
-         inner pressure {:.3} vs 2 sigma/R {laplace:.3}; escaped {}",
+         inner pressure {:.3} vs 2 sigma/R {laplace:.3}; shed {}, escaped {}",
         r.n,
         r.crossings,
         r.period,
         r.analytic,
         r.error(),
         r.inner_pressure,
+        r.shed,
         r.escaped
     );
     assert!(r.crossings.len() >= 3, "fewer than 3 zero crossings");

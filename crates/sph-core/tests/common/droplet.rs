@@ -60,7 +60,7 @@ impl DropSetup {
 /// What one drop run measured.
 #[derive(Clone, Debug)]
 pub struct DropResult {
-    /// Particles.
+    /// Particles of the drop (after the relaxation).
     pub n: usize,
     /// Volume-equivalent radius `(3 N s^3 / (4 pi))^(1/3)`.
     pub r_eff: Real,
@@ -72,6 +72,8 @@ pub struct DropResult {
     pub period: Option<Real>,
     /// Time-mean pressure of the particles within `R/2` of the centroid, over the second half.
     pub inner_pressure: Real,
+    /// Particles farther than `1.3 R` from the centroid after the relaxation, removed.
+    pub shed: usize,
     /// Particles farther than `1.5 R` from the centroid at the end.
     pub escaped: usize,
     /// Steps taken.
@@ -98,9 +100,8 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     params.fluid.artificial_viscosity = setup.alpha;
     params.fluid.negative_pressure = setup.negative_pressure;
     let mut sim = stretched_drop(params, 1.0, 0.0);
-    let n = sim.particles().len();
-    let r_eff = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
-    let analytic = 2.0 * PI / (8.0 / r_eff.powi(3)).sqrt();
+    let n0 = sim.particles().len();
+    let r_eff = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
     SurfaceTensionConfig {
         sigma: 1.0,
         threshold: 0.5,
@@ -119,6 +120,20 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
         let damp = (-dt / 0.05).exp();
         sim.particles_mut().v.iter_mut().for_each(|v| *v *= damp);
     }
+    // Particles the cut lattice sheds while relaxing are not part of the drop: drop them,
+    // so that they do not dominate the second moments.
+    let c = centroid(sim.particles());
+    let keep: Vec<bool> = sim
+        .particles()
+        .x
+        .iter()
+        .map(|x| (*x - c).length() < 1.3 * r_eff)
+        .collect();
+    let shed = keep.iter().filter(|k| !**k).count();
+    sim.particles_mut().retain(&keep);
+    let n = sim.particles().len();
+    let r_eff = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    let analytic = 2.0 * PI / (8.0 / r_eff.powi(3)).sqrt();
     let q0 = quad(sim.particles());
     let omega = (8.0 / r_eff.powi(3)).sqrt();
     let c = centroid(sim.particles());
@@ -173,6 +188,7 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
         crossings,
         period,
         inner_pressure: p_sum / p_count.max(1) as Real,
+        shed,
         escaped,
         steps: sim.step_count(),
         samples,

@@ -4,6 +4,11 @@
 //! `f_i = -sigma lap(c_i) n_i / |n_i|` (a force density, N/m^3) on surface particles, so the
 //! acceleration is `f_i / rho_i`.
 //!
+//! Not the default ([`super::SurfaceTensionModel`]): with only liquid particles `lap(c)` at a
+//! free surface measures the truncation of `c` (it is of order `1/h^2` even where the surface
+//! is flat), not the curvature, so a free drop of `R/s = 6` gets about five times the Laplace
+//! pressure and breaks up (measured with `examples/droplet.rs model=mueller2003`).
+//!
 //! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA '03.
 
