@@ -68,8 +68,10 @@ fn cube_relaxes_to_sphere() {
 /// 1.85 vs 2.23) and an inner pressure 1.27 times Laplace's. The 15 % bound of issue #5 is met
 /// at R/s = 8 (2176 particles, too slow here: about 35 s alone on a loaded 2-core machine), in
 /// `cargo run --release -p sph-core --example droplet -- r_over_s=6,8`: period 2.37 vs 2.24,
-/// error 5.9 %, inner pressure 1.996 vs 1.990. The bounds below are the R/s = 6 numbers with
-/// a small margin, so a regression shows.
+/// error 5.9 %, inner pressure 1.996 vs 1.990. The error does not keep shrinking: at R/s = 10
+/// (4224 particles) 16 particles are thrown off during the oscillation and the period is
+/// 2.51 vs 2.23 (12.5 %), inner pressure 2.40 vs 1.99. The bounds below are the R/s = 6
+/// numbers with a small margin, so a regression shows.
 #[test]
 fn droplet_period_and_laplace_pressure() {
     let csv = read_csv("analytic_droplet_oscillation_frequencies.csv");

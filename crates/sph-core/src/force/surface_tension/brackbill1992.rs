@@ -18,11 +18,11 @@
 //! `2 int |c'| / c dn = 2 ln 2` instead of 1. Measured on a relaxed drop
 //! (`examples/droplet.rs`, cubic spline, support 2.5 s), pressure inside against `2 sigma/R`:
 //!
-//! | acceleration | R/s = 6 | R/s = 8 |
-//! |---|---|---|
-//! | `2 sigma kappa n / rho0` (this) | 1.27 | 1.00 |
-//! | `2 sigma kappa n / rho_i` | 1.26 | 1.29 |
-//! | `sigma kappa n / (c_i rho_i)` | 0.65 | - |
+//! | acceleration | R/s = 6 | R/s = 8 | R/s = 10 |
+//! |---|---|---|---|
+//! | `2 sigma kappa n / rho0` (this) | 1.27 | 1.00 | 1.21 |
+//! | `2 sigma kappa n / rho_i` | 1.26 | 1.29 | - |
+//! | `sigma kappa n / (c_i rho_i)` | 0.65 | - | - |
 //!
 //! //! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
 //! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
