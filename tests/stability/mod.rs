@@ -166,11 +166,7 @@ pub fn run_checked(
 
 /// The step number an error names.
 pub fn failed_step(e: &StepError) -> u64 {
-    match *e {
-        StepError::NonFinite { step, .. }
-        | StepError::CflViolation { step, .. }
-        | StepError::SupersonicParticle { step, .. } => step,
-    }
+    e.step()
 }
 
 /// A fluid block of Large particles at rest.

@@ -1,5 +1,5 @@
-//! Errors a step can return. A failing step leaves the state as it was after the last good
-//! step's output was taken, and is never silently written out.
+//! Errors a step can return. What state a failed step leaves is documented on
+//! [`crate::Simulation::step`]; it is never to be written out as a valid frame.
 
 use crate::math::Real;
 use crate::particles::ParticleId;
@@ -39,6 +39,25 @@ pub enum StepError {
         /// Simulated time (s).
         time: Real,
     },
+    /// A particle was compressed beyond the weakly compressible model's range: a violent
+    /// impact at too low a speed of sound, or a blow-up.
+    #[error(
+        "particle {id} is compressed by {:.1} % (limit {:.0} %) in step {step} (t = {time} s): the run is unstable or the speed of sound is too low for this flow (raise fluid.speed_of_sound or reduce the time step)",
+        100.0 * compression,
+        100.0 * limit
+    )]
+    Overcompressed {
+        /// The particle.
+        id: ParticleId,
+        /// `rho / rho0 - 1`.
+        compression: Real,
+        /// The limit, [`crate::SimParams::max_compression`].
+        limit: Real,
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: Real,
+    },
     /// A particle moved faster than the numerical speed of sound: the weakly compressible
     /// model no longer holds, and the run has blown up.
     #[error(
@@ -56,4 +75,16 @@ pub enum StepError {
         /// Simulated time (s).
         time: Real,
     },
+}
+
+impl StepError {
+    /// The number of the step that failed.
+    pub fn step(&self) -> u64 {
+        match *self {
+            StepError::NonFinite { step, .. }
+            | StepError::CflViolation { step, .. }
+            | StepError::Overcompressed { step, .. }
+            | StepError::SupersonicParticle { step, .. } => step,
+        }
+    }
 }

@@ -120,6 +120,10 @@ pub struct SimParams {
     pub time_stepping: TimeStepping,
     /// Hard CFL bound: a step with `dt (c0 + |v|max) / s` above it fails (default 1).
     pub cfl_limit: Real,
+    /// A step in which some particle's density exceeds `rho0 (1 + max_compression)` fails
+    /// (default 0.3). Weakly compressible SPH is meant for compressions of about 1 %; 30 % is a
+    /// blow-up, not a flow.
+    pub max_compression: Real,
     /// Two-scale form of the force sums.
     pub form: TwoScaleForm,
     /// Wall pressure model.
@@ -188,6 +192,7 @@ impl SimParams {
                 max_dt: 1e-2,
             },
             cfl_limit: 1.0,
+            max_compression: 0.3,
             form: TwoScaleForm::default(),
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
@@ -252,6 +257,7 @@ impl SimParams {
             }
         }
         positive("time.cfl_limit", self.cfl_limit)?;
+        positive("max_compression", self.max_compression)?;
         Ok(())
     }
 

@@ -359,8 +359,13 @@ impl Simulation {
         Ok(outcome)
     }
 
-    /// Advances one step of Algorithm 2. On error the state is the partially advanced one and
-    /// must not be written out as a valid frame.
+    /// Advances one step of Algorithm 2.
+    ///
+    /// On error the step counter and the time are not advanced. A [`StepError::CflViolation`]
+    /// or [`StepError::SupersonicParticle`] is found before anything changes, so the particles
+    /// are those of the last good step; after the other errors the particles are partially
+    /// advanced (re-sorted, densities recomputed, possibly velocities) and must not be written
+    /// out as a valid frame. Stepping again repeats the error.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
         let dt = self.next_dt()?;
         self.neighbor_search();
@@ -395,6 +400,16 @@ impl Simulation {
             return Err(StepError::NonFinite {
                 quantity: "density",
                 id: self.particles.id[i],
+                step: self.step + 1,
+                time: self.time,
+            });
+        }
+        let rho_max = self.params.fluid.rest_density * (1.0 + self.params.max_compression);
+        if let Some(i) = self.particles.density.par_iter().position_first(|r| *r > rho_max) {
+            return Err(StepError::Overcompressed {
+                id: self.particles.id[i],
+                compression: self.particles.density[i] / self.params.fluid.rest_density - 1.0,
+                limit: self.params.max_compression,
                 step: self.step + 1,
                 time: self.time,
             });
