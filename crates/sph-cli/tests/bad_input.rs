@@ -165,6 +165,48 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
             "adaptivity.energy_merge = 2",
         ),
         (
+            "percentile hysteresis reversed",
+            format!(
+                "{s}\n[adaptivity]\nenergy_split = {{ percentile = 40.0 }}\nenergy_merge = {{ percentile = 60.0 }}\n"
+            ),
+            "adaptivity.energy_merge = { percentile = 60, floor = 0 }: must be below energy_split = { percentile = 40, floor = 0 }",
+        ),
+        (
+            "threshold of the wrong type",
+            format!("{s}\n[adaptivity]\nenergy_split = \"high\"\n"),
+            "a number (J/m) or a table { percentile = P, floor = F }",
+        ),
+        (
+            "percentile out of range",
+            format!("{s}\n[adaptivity]\nenergy_split = {{ percentile = 150.0 }}\n"),
+            "adaptivity.energy_split = { percentile = 150, floor = 0 }: percentile must be in [0, 100]",
+        ),
+        (
+            "threshold of the implicit detector",
+            format!("{s}\n[adaptivity]\nsurface = \"implicit\"\nsurface_threshold = 0.3\n"),
+            "adaptivity.surface_threshold = 0.3: is used only by surface = \"offset\"",
+        ),
+        (
+            "split radius out of range",
+            format!("{s}\n[adaptivity]\nsplit_radius = 1.5\n"),
+            "adaptivity.split_radius = 1.5: must be in (0, 1]",
+        ),
+        (
+            "colour field without surface tension",
+            format!("{s}\n[output]\nfields = [\"colour\"]\n"),
+            "needs the [surface_tension] table",
+        ),
+        (
+            "surface threshold out of range",
+            format!("{s}\n[surface_tension]\nthreshold = 0.0\n"),
+            "surface_tension.threshold = 0: must be in (0, 100]",
+        ),
+        (
+            "unknown surface-tension model",
+            format!("{s}\n[surface_tension]\nmodel = \"akinci2013\"\n"),
+            "unknown variant `akinci2013`",
+        ),
+        (
             "negative sigma",
             format!("{s}\n[surface_tension]\nsigma = -1.0\nthreshold = 1.0\n"),
             "surface_tension.sigma = -1",

@@ -34,7 +34,12 @@ fn run_writes_frames_and_prints_only_the_passes_that_ran() {
     assert_eq!(rec.frames.len(), 5);
     assert!(rec.frames.iter().all(|f| f.points == 250));
     let t: Vec<f64> = rec.frames.iter().map(|f| f.time).collect();
-    assert!(t.windows(2).all(|w| w[1] - w[0] >= 0.005 - 1e-4), "{t:?}");
+    // Frame k is the first state at or after k / frame_rate (within one step).
+    let dt_max = rec.stats.iter().map(|s| s.dt).fold(0.0, f64::max);
+    for (k, t) in t.iter().enumerate() {
+        let due = k as f64 * 0.005;
+        assert!(*t >= due - 1e-9 && *t < due + dt_max + 1e-9, "{k}: {t:?}");
+    }
     assert_eq!(rec.stats.last().unwrap().particles_large, 250);
 }
 
@@ -103,27 +108,108 @@ fn check_reports_counts_passes_and_dt() {
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["particles"]["large"], 2000);
     assert!(v["memory_estimate_bytes"].as_u64().unwrap() > 100_000);
-    assert_eq!(v["passes"].as_array().unwrap().len(), 4);
+    let built = sph_cli::scene::Scene::load(scene("hydrostatic.toml"))
+        .unwrap()
+        .build()
+        .unwrap()
+        .pipeline();
+    assert_eq!(v["passes"], serde_json::json!(built));
 }
 
-/// Scenes with optional passes are refused by `run` until those passes are merged.
+/// `sph check` lists exactly the pipeline of the built simulation: no optional pass
+/// without its table, all of them with it.
 #[test]
-fn run_refuses_passes_not_in_this_build() {
+fn check_lists_exactly_the_built_passes() {
+    let optional = [
+        "surface detection",
+        "distance field",
+        "wavelet energy",
+        "split/merge",
+        "colour field",
+        "surface tension",
+        "air resistance",
+    ];
+    let passes = |name: &str| -> Vec<String> {
+        let (o, stdout, err) = output(sph().arg("check").arg(scene(name)).arg("--json"));
+        assert!(o.status.success(), "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let p = v["passes"].as_array().unwrap();
+        p.iter().map(|p| p.as_str().unwrap().to_string()).collect()
+    };
+    let plain = passes("dam_break.toml");
+    for o in optional {
+        assert!(!plain.iter().any(|p| p.starts_with(o)), "{o} in {plain:?}");
+    }
+    let adaptive = passes("dam_break_adaptive.toml");
+    let at = |p: &str| {
+        adaptive
+            .iter()
+            .position(|q| q == p)
+            .unwrap_or_else(|| panic!("{p}: {adaptive:?}"))
+    };
+    assert!(at("surface detection") < at("distance field"));
+    assert!(at("wavelet energy") < at("density + pressure"));
+    assert!(
+        at("split/merge") > at("pressure + viscosity") && at("split/merge") < at("integration")
+    );
+    assert!(
+        !adaptive.iter().any(|p| p.starts_with("colour")),
+        "{adaptive:?}"
+    );
+    let droplet = passes("droplet.toml");
+    for o in ["colour field", "surface tension", "air resistance"] {
+        assert!(droplet.iter().any(|p| p.starts_with(o)), "{o}: {droplet:?}");
+    }
+    assert!(!droplet.iter().any(|p| p == "split/merge"), "{droplet:?}");
+}
+
+/// A recording of an adaptive run holds the criteria fields, finite, and both layers.
+#[test]
+fn adaptive_run_records_criteria_fields() {
     let dir = tempfile::tempdir().unwrap();
-    let out_file = dir.path().join("d.mcap");
-    let (o, _, err) = output(
+    let file = dir.path().join("a.mcap");
+    let (o, stdout, err) = output(
         sph()
             .arg("run")
-            .arg(scene("droplet.toml"))
+            .arg(scene("dam_break_adaptive.toml"))
+            .args([
+                "--quiet",
+                "--end-time",
+                "0.003",
+                "--set",
+                "time.frame_rate=1000",
+            ])
             .arg("-o")
-            .arg(&out_file),
+            .arg(&file),
     );
-    assert_eq!(o.status.code(), Some(2));
+    assert!(o.status.success(), "{err}\n{stdout}");
+    let rec = Recording::read(&file).unwrap();
+    assert!(rec.frames.len() >= 3, "{} frames", rec.frames.len());
+    let last = rec.frames.last().unwrap();
+    for f in ["layer", "wavelet_energy", "surface_distance"] {
+        let col = last
+            .column(f)
+            .unwrap_or_else(|| panic!("no {f} in {:?}", last.fields));
+        assert_eq!(col.len(), last.points);
+        assert!(col.iter().all(|v| v.is_finite()), "{f} not finite");
+    }
+    let d = last.column("surface_distance").unwrap();
     assert!(
-        err.contains("surface tension is not available in this build yet"),
-        "{err}"
+        d.contains(&0.0) && d.iter().any(|&v| v > 0.05),
+        "distance field flat"
     );
-    assert!(!out_file.exists());
+    let e = last.column("wavelet_energy").unwrap();
+    assert!(e.iter().any(|&v| v > 0.0), "no wavelet energy");
+    // Surface particles split at once (dist_split), so both layers are there.
+    let layer = last.column("layer").unwrap();
+    assert!(
+        layer.contains(&1.0) && layer.contains(&0.0),
+        "one layer only"
+    );
+    let s = rec.stats.last().unwrap();
+    assert!(
+        s.particles_small > 0 && s.splits + rec.stats.iter().map(|s| s.splits).sum::<u64>() > 0
+    );
 }
 
 /// Results do not depend on the thread count (SPEC §1), down to the recorded bits.

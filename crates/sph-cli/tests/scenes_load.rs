@@ -1,10 +1,11 @@
 //! Every scene in `scenes/` loads and validates, so none rots.
 
 use crate::util::{scene, scenes_dir};
-use sph_cli::scene::{Scene, SceneError};
+use sph_cli::scene::Scene;
 
-const SHIPPED: [&str; 7] = [
+const SHIPPED: [&str; 8] = [
     "dam_break.toml",
+    "dam_break_adaptive.toml",
     "dam_break_martin_moyce.toml",
     "hydrostatic.toml",
     "paper_table1.toml",
@@ -31,26 +32,30 @@ fn every_scene_file_validates() {
     }
 }
 
-/// Scenes without optional passes build and take a few steps; the others build their core
-/// and refuse the optional passes until those are merged.
+/// Every scene builds with all its passes and takes a few steps, including those with
+/// `[adaptivity]` and `[surface_tension]`.
 #[test]
 fn every_scene_builds() {
     for name in SHIPPED {
         let s = Scene::load(scene(name)).unwrap();
-        let optional = s.adaptivity().is_some() || s.surface_tension().is_some();
-        if optional {
-            assert!(
-                matches!(s.build(), Err(SceneError::Unavailable(_))),
-                "{name}"
-            );
-            let sim = s.build_core().unwrap();
-            assert_eq!(sim.particles().len() as u64, s.estimate().fluid(), "{name}");
-            continue;
-        }
         let mut sim = s.build().unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(sim.particles().len() as u64, s.estimate().fluid(), "{name}");
+        let pipeline = sim.pipeline();
+        assert_eq!(
+            pipeline.contains(&"split/merge"),
+            s.adaptivity().is_some(),
+            "{name}: {pipeline:?}"
+        );
+        assert_eq!(
+            pipeline.contains(&"colour field"),
+            s.surface_tension().is_some(),
+            "{name}: {pipeline:?}"
+        );
         for _ in 0..2 {
             sim.step().unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        for pass in pipeline.iter().filter(|p| **p != "split/merge") {
+            assert!(sim.timings().ran(pass), "{name}: {pass} did not run");
         }
         // The memory estimate is the right order of magnitude.
         let (est, real) = (s.estimate().bytes as f64, sim.memory_bytes() as f64);
@@ -107,17 +112,38 @@ fn paper_gas_constant_as_printed_warns() {
     );
 }
 
+/// The scene tables reach the passes' configs.
 #[test]
-fn planned_passes_follow_the_tables() {
+fn tables_map_onto_the_pass_configs() {
+    use sph_wavelet::EnergyThreshold;
     let s = Scene::load(scene("paper_table1.toml")).unwrap();
-    let sim = s.build_core().unwrap();
-    let p = s.planned_passes(&sim.pipeline());
-    assert!(p.contains(&"wavelet energy".to_string()) && p.contains(&"split/merge".to_string()));
-    assert!(!p.contains(&"surface tension".to_string()));
-    let d = Scene::load(scene("hydrostatic.toml")).unwrap();
-    let sim = d.build().unwrap();
+    let a = s.adaptivity().unwrap();
     assert_eq!(
-        d.planned_passes(&sim.pipeline()).len(),
-        sim.pipeline().len()
+        a.config.criterion,
+        sph_wavelet::criterion::WaveletForm::Paper
+    );
+    assert_eq!(
+        a.config.energy_split,
+        EnergyThreshold::Percentile {
+            percentile: 90.0,
+            floor: 1e-6
+        }
+    );
+    assert_eq!((a.config.dist_split, a.config.dist_merge), (0.04, 0.08));
+    assert_eq!((a.split_count, s.params().split_count), (3, 3));
+    assert_eq!(a.config.seed, s.seed());
+    let d = Scene::load(scene("droplet.toml")).unwrap();
+    let st = d.surface_tension().unwrap();
+    assert_eq!(
+        (st.sigma, st.threshold, st.air_resistance),
+        (0.0728, 0.5, 0.5)
+    );
+    let pipeline = d.build().unwrap().pipeline();
+    let names = ["colour field", "surface tension", "air resistance"];
+    assert!(
+        names
+            .iter()
+            .all(|n| pipeline.iter().any(|p| p.starts_with(n))),
+        "{pipeline:?}"
     );
 }

@@ -89,10 +89,9 @@ fn columns_of(fields: &[Field]) -> Vec<(&'static str, Column)> {
             Field::Mass => vec![Column::Mass],
             Field::Id => vec![Column::Id],
             Field::Material => vec![Column::Material],
-            Field::WaveletEnergy | Field::SurfaceDistance => {
-                vec![Column::Extra(f.pass_column().expect("pass field"))]
-            }
+            _ => f.pass_columns().iter().map(|&c| Column::Extra(c)).collect(),
         };
+        debug_assert_eq!(names.len(), cols.len(), "{f:?}");
         out.extend(names.iter().copied().zip(cols));
     }
     out

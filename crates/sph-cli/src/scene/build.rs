@@ -4,16 +4,16 @@ use super::{FluidShape, Scene, SceneError};
 use sph_core::{BuildError, FluidBlock, Simulation, SimulationBuilder};
 
 impl Scene {
-    /// Builds the simulation with every pass the scene configures.
-    ///
-    /// Fails with [`SceneError::Unavailable`] while the scene has an `[adaptivity]` or
-    /// `[surface_tension]` table (see [`build_optional_passes`]).
+    /// Builds the simulation with every pass the scene configures; [`Simulation::pipeline`]
+    /// then lists exactly the passes a run executes.
     pub fn build(&self) -> Result<Simulation, SceneError> {
         let mut sim = self.build_core()?;
         build_optional_passes(self, &mut sim)?;
         for f in &self.output.fields {
-            if let Some(col) = f.pass_column()
-                && sim.particles().find_column(col).is_none()
+            if let Some(&col) = f
+                .pass_columns()
+                .iter()
+                .find(|c| sim.particles().find_column(c).is_none())
             {
                 return Err(SceneError::Unavailable(format!(
                     "output field \"{}\" needs the particle column `{col}`, which no built pass provides",
@@ -25,8 +25,7 @@ impl Scene {
     }
 
     /// Builds the solver part only: particles, boundaries and the built-in passes, without
-    /// the optional `[adaptivity]` and `[surface_tension]` passes. `sph check` uses it to
-    /// count particles for every scene.
+    /// the optional `[adaptivity]` and `[surface_tension]` passes.
     pub fn build_core(&self) -> Result<Simulation, SceneError> {
         let mut b = SimulationBuilder::new(self.params.clone()).jitter(self.jitter, self.seed);
         for r in &self.fluid {
@@ -116,21 +115,21 @@ impl Scene {
 
 /// Builds the optional passes of `[adaptivity]` and `[surface_tension]` into `sim`.
 ///
-/// **Not wired yet:** the refinement (sph-wavelet) and surface-tension passes are being built
-/// on other branches. Until they are merged this returns [`SceneError::Unavailable`] when
-/// either table is present, so a scene never runs silently without the physics it asks for.
-/// The tables themselves are parsed and validated ([`super::Adaptivity`],
-/// [`super::SurfaceTension`]) and `sph check` lists the passes they enable.
-pub fn build_optional_passes(scene: &Scene, _sim: &mut Simulation) -> Result<(), SceneError> {
-    if scene.adaptivity.is_some() {
-        return Err(SceneError::Unavailable(
-            "adaptivity is not available in this build yet: remove the [adaptivity] table to run this scene".into(),
-        ));
+/// `[adaptivity]` installs sph-wavelet's four passes (surface detection, distance field and
+/// wavelet energy before density, split/merge after the velocity update; the solver's `n` is
+/// already in [`sph_core::SimParams::split_count`]). `[surface_tension]` then installs the
+/// colour-field pass, the force (when `sigma > 0`) and air resistance (when
+/// `air_resistance > 0`), in that order, so air resistance follows split/merge as in
+/// Algorithm 2. A scene without the tables builds none of them. Both configs were validated
+/// with the scene; an error here names the scene field.
+pub fn build_optional_passes(scene: &Scene, sim: &mut Simulation) -> Result<(), SceneError> {
+    if let Some(a) = &scene.adaptivity {
+        sph_wavelet::install(sim, a.config)
+            .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;
     }
-    if scene.surface_tension.is_some() {
-        return Err(SceneError::Unavailable(
-            "surface tension is not available in this build yet: remove the [surface_tension] table to run this scene".into(),
-        ));
+    if let Some(st) = &scene.surface_tension {
+        st.install(sim)
+            .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;
     }
     Ok(())
 }

@@ -227,48 +227,141 @@ pub struct TimeFile {
     pub frame_rate: Option<f64>,
 }
 
-/// Refinement criterion names.
+/// Refinement criterion names ([`sph_wavelet::criterion::WaveletForm`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CriterionName {
     /// Eqs 9-11 as printed.
     Paper,
-    /// Galilean-invariant wavelet energy (the default).
-    Galilean,
+    /// Galilean-invariant wavelet energy, relative velocities (the default; `"galilean"` is
+    /// accepted as another name).
+    #[serde(alias = "galilean")]
+    Relative,
 }
 
-/// `[adaptivity]` (SPEC §2-§3).
+/// An energy threshold: a number (absolute, J/m) or `{ percentile = P, floor = F }`
+/// ([`sph_wavelet::EnergyThreshold`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ThresholdFile {
+    /// An absolute wavelet energy (J/m).
+    Absolute(f64),
+    /// A percentile of the step's energies, at least `floor`.
+    Percentile(PercentileFile),
+}
+
+impl<'de> Deserialize<'de> for ThresholdFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ThresholdFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number (J/m) or a table { percentile = P, floor = F }")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(ThresholdFile::Absolute(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(ThresholdFile::Absolute(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(ThresholdFile::Absolute(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                PercentileFile::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(ThresholdFile::Percentile)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `{ percentile = P, floor = F }`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PercentileFile {
+    /// Percentile of the energies of the step, in [0, 100].
+    pub percentile: f64,
+    /// Lower bound of the threshold (J/m, default 0).
+    pub floor: Option<f64>,
+}
+
+/// Surface detector names ([`sph_wavelet::criterion::SurfaceDetector`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceDetectorName {
+    /// Volume-weighted neighbour centroid offset (the default).
+    Offset,
+    /// The implicit function of eq 12, probed in 26 directions.
+    Implicit,
+}
+
+/// Placement of merged particles ([`sph_core::refine::MergeWeighting`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MergeWeightingName {
+    /// Volume-weighted centre (the paper's, the default).
+    Volume,
+    /// Centre of mass.
+    Mass,
+}
+
+/// `[adaptivity]` (SPEC §2-§3): the fields of [`sph_wavelet::AdaptivityConfig`], plus the
+/// solver's `split_count`. Absent keys take the config's defaults.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AdaptivityFile {
-    /// Wavelet criterion (default `galilean`).
+    /// Wavelet criterion (default `relative`).
     pub criterion: Option<CriterionName>,
-    /// Split when the wavelet energy exceeds this (J).
-    pub energy_split: Option<f64>,
-    /// Merge when the wavelet energy is below this (J).
-    pub energy_merge: Option<f64>,
-    /// Split threshold as a percentile of the energies of the step (0-100).
-    pub energy_split_percentile: Option<f64>,
-    /// Merge threshold as a percentile of the energies of the step (0-100).
-    pub energy_merge_percentile: Option<f64>,
-    /// Split when closer to the surface than this (m).
-    pub dist_split: f64,
-    /// Merge when farther from the surface than this (m).
-    pub dist_merge: f64,
+    /// Split when the wavelet energy exceeds this (default `{ percentile = 90, floor = 1e-6 }`).
+    pub energy_split: Option<ThresholdFile>,
+    /// Merge when the wavelet energy is below this (default `{ percentile = 50 }`).
+    pub energy_merge: Option<ThresholdFile>,
+    /// Split when closer to the surface than this (m, default 0.05).
+    pub dist_split: Option<f64>,
+    /// Merge when farther from the surface than this (m, default 0.1).
+    pub dist_merge: Option<f64>,
+    /// Surface detector (default `offset`).
+    pub surface: Option<SurfaceDetectorName>,
+    /// Threshold of the `offset` detector, a fraction of the support radius (default 0.2).
+    pub surface_threshold: Option<f64>,
+    /// Children sit at this fraction of the parent's radius (default 0.8).
+    pub split_radius: Option<f64>,
+    /// Placement of merged particles (default `volume`).
+    pub merge_weighting: Option<MergeWeightingName>,
+    /// Steps a new particle waits before another event (default 20).
+    pub min_age: Option<u32>,
+    /// Refine every this many steps (default 1).
+    pub interval: Option<u32>,
     /// Children per split (default 3).
     pub split_count: Option<u32>,
 }
 
-/// `[surface_tension]` (SPEC §4).
+/// Surface-tension force models ([`sph_core::SurfaceTensionModel`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceTensionModelName {
+    /// Müller et al. 2003, the paper's (default).
+    Mueller2003,
+    /// Continuum surface force, Brackbill et al. 1992.
+    Brackbill1992,
+}
+
+/// `[surface_tension]` (SPEC §4): the fields of [`sph_core::SurfaceTensionConfig`]. Absent
+/// keys take the config's defaults.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceTensionFile {
-    /// Surface tension coefficient sigma (N/m).
-    pub sigma: f64,
-    /// Surface particles have a colour-field gradient above this (1/m).
-    pub threshold: f64,
+    /// Surface tension coefficient sigma (N/m, default 0.0728).
+    pub sigma: Option<f64>,
+    /// Surface particles have `|grad c| h` above this (dimensionless, default 0.5).
+    pub threshold: Option<f64>,
     /// Air resistance coefficient c_air (1/s, default 0).
     pub air_resistance: Option<f64>,
+    /// Force model (default `mueller2003`).
+    pub model: Option<SurfaceTensionModelName>,
 }
 
 /// Per-particle fields a recording can hold.
@@ -295,6 +388,16 @@ pub enum FieldName {
     WaveletEnergy,
     /// Distance to the surface (m), from the adaptivity pass.
     SurfaceDistance,
+    /// Surface flag (1 on the surface), from the colour field or the adaptivity pass.
+    Surface,
+    /// Colour field `c`, from the surface-tension pass.
+    Colour,
+    /// Colour-field gradient `grad c` (`colour_grad_x`, `_y`, `_z`, 1/m).
+    ColourGradient,
+    /// Colour-field Laplacian (1/m^2).
+    ColourLaplacian,
+    /// Curvature (1/m) of the `brackbill1992` model.
+    Curvature,
 }
 
 /// `[output]`.

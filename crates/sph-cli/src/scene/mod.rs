@@ -42,8 +42,8 @@ pub use error::{FieldError, SceneError};
 pub use estimate::{Estimate, human_bytes, system_memory};
 pub use file::{FieldName as Field, SceneFile};
 
-use file::CriterionName;
-use sph_core::{Layer, Real, SimParams, Solid, Vec3};
+use sph_core::{Layer, Real, SimParams, Solid, SurfaceTensionConfig, Vec3};
+use sph_wavelet::AdaptivityConfig;
 use std::path::{Path, PathBuf};
 
 /// The shape of one fluid region.
@@ -129,69 +129,13 @@ pub struct SolidRegion {
     pub solid: Solid,
 }
 
-/// The wavelet criterion (SPEC §2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Criterion {
-    /// Eqs 9-11 as printed.
-    Paper,
-    /// Galilean-invariant form (default).
-    Galilean,
-}
-
-impl Criterion {
-    /// The scene-file name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Criterion::Paper => "paper",
-            Criterion::Galilean => "galilean",
-        }
-    }
-}
-
-impl From<CriterionName> for Criterion {
-    fn from(c: CriterionName) -> Self {
-        match c {
-            CriterionName::Paper => Criterion::Paper,
-            CriterionName::Galilean => Criterion::Galilean,
-        }
-    }
-}
-
-/// A refinement threshold: absolute, or a percentile of the step's values.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Threshold {
-    /// An absolute value (J).
-    Absolute(Real),
-    /// A percentile in (0, 100).
-    Percentile(Real),
-}
-
-/// Validated `[adaptivity]`.
+/// Validated `[adaptivity]`: the refinement passes' configuration and the solver's `n`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptivity {
-    /// Wavelet criterion.
-    pub criterion: Criterion,
-    /// Split threshold on the wavelet energy.
-    pub energy_split: Threshold,
-    /// Merge threshold on the wavelet energy.
-    pub energy_merge: Threshold,
-    /// Split closer to the surface than this (m).
-    pub dist_split: Real,
-    /// Merge farther from the surface than this (m).
-    pub dist_merge: Real,
-    /// Children per split.
+    /// What [`sph_wavelet::install`] builds (already validated).
+    pub config: AdaptivityConfig,
+    /// Children per split, the paper's n (also in [`SimParams::split_count`]).
     pub split_count: u32,
-}
-
-/// Validated `[surface_tension]`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceTension {
-    /// sigma (N/m).
-    pub sigma: Real,
-    /// Colour-field gradient threshold of surface particles (1/m).
-    pub threshold: Real,
-    /// Air resistance c_air (1/s); 0 means no air-resistance pass.
-    pub air_resistance: Real,
 }
 
 /// Validated `[output]`.
@@ -203,9 +147,25 @@ pub struct Output {
     pub fields: Vec<Field>,
 }
 
+/// Which optional table provides the particle columns of an output field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Provider {
+    /// The solver itself: always there.
+    Core,
+    /// `[adaptivity]` (sph-wavelet's criteria passes).
+    Adaptivity,
+    /// `[surface_tension]` (the colour-field pass).
+    SurfaceTension,
+    /// Either table (both register the `surface` column).
+    Either,
+}
+
 impl Field {
-    /// The point-cloud fields this output field writes.
+    /// The point-cloud fields this output field writes. For the fields of optional passes
+    /// these are also the names of the particle columns the passes register
+    /// ([`sph_wavelet::criterion::ENERGY_COLUMN`], [`sph_core::ColourColumns`], ...).
     pub fn columns(self) -> &'static [&'static str] {
+        use sph_wavelet::criterion::{DISTANCE_COLUMN, ENERGY_COLUMN, SURFACE_COLUMN};
         match self {
             Field::Speed => &["speed"],
             Field::Velocity => &["vx", "vy", "vz"],
@@ -215,8 +175,13 @@ impl Field {
             Field::Mass => &["mass"],
             Field::Id => &["id"],
             Field::Material => &["material"],
-            Field::WaveletEnergy => &["wavelet_energy"],
-            Field::SurfaceDistance => &["surface_distance"],
+            Field::WaveletEnergy => &[ENERGY_COLUMN],
+            Field::SurfaceDistance => &[DISTANCE_COLUMN],
+            Field::Surface => &[SURFACE_COLUMN],
+            Field::Colour => &["colour"],
+            Field::ColourGradient => &["colour_grad_x", "colour_grad_y", "colour_grad_z"],
+            Field::ColourLaplacian => &["colour_laplacian"],
+            Field::Curvature => &["curvature"],
         }
     }
 
@@ -224,16 +189,30 @@ impl Field {
     pub fn name(self) -> &'static str {
         match self {
             Field::Velocity => "velocity",
+            Field::ColourGradient => "colour_gradient",
             other => other.columns()[0],
         }
     }
 
-    /// The extra particle column (registered by a pass) this field reads, if any.
-    pub fn pass_column(self) -> Option<&'static str> {
+    /// Which table's passes compute this field.
+    pub fn provider(self) -> Provider {
         match self {
-            Field::WaveletEnergy => Some("wavelet_energy"),
-            Field::SurfaceDistance => Some("surface_distance"),
-            _ => None,
+            Field::WaveletEnergy | Field::SurfaceDistance => Provider::Adaptivity,
+            Field::Colour | Field::ColourGradient | Field::ColourLaplacian | Field::Curvature => {
+                Provider::SurfaceTension
+            }
+            Field::Surface => Provider::Either,
+            _ => Provider::Core,
+        }
+    }
+
+    /// The extra particle columns (registered by a pass) this field reads, in
+    /// [`Field::columns`] order; empty for the solver's own fields.
+    pub fn pass_columns(self) -> &'static [&'static str] {
+        if self.provider() == Provider::Core {
+            &[]
+        } else {
+            self.columns()
         }
     }
 }
@@ -250,7 +229,7 @@ pub struct Scene {
     pub(crate) end_time: Real,
     pub(crate) frame_rate: Real,
     pub(crate) adaptivity: Option<Adaptivity>,
-    pub(crate) surface_tension: Option<SurfaceTension>,
+    pub(crate) surface_tension: Option<SurfaceTensionConfig>,
     pub(crate) output: Output,
     pub(crate) estimate: Estimate,
     pub(crate) warnings: Vec<String>,
@@ -367,7 +346,7 @@ impl Scene {
     }
 
     /// `[surface_tension]`, if present.
-    pub fn surface_tension(&self) -> Option<&SurfaceTension> {
+    pub fn surface_tension(&self) -> Option<&SurfaceTensionConfig> {
         self.surface_tension.as_ref()
     }
 
@@ -392,33 +371,6 @@ impl Scene {
         let n = self.end_time * self.frame_rate;
         let whole = (n + 1e-9).floor();
         whole as u64 + 1 + u64::from(n - whole > 1e-9)
-    }
-
-    /// Names of the passes a run of this scene executes, in pipeline order, given the
-    /// solver's built-in pipeline `core` ([`sph_core::Simulation::pipeline`]).
-    pub fn planned_passes(&self, core: &[&'static str]) -> Vec<String> {
-        use sph_core::pass_names as n;
-        let mut out = Vec::new();
-        for &name in core {
-            if name == n::DENSITY && self.adaptivity.is_some() {
-                out.extend(
-                    ["surface particles", "distance field", "wavelet energy"].map(String::from),
-                );
-            }
-            if name == n::INTEGRATE {
-                if self.adaptivity.is_some() {
-                    out.push("split/merge".to_string());
-                }
-                if self.surface_tension.is_some_and(|s| s.air_resistance > 0.0) {
-                    out.push("air resistance".to_string());
-                }
-            }
-            out.push(name.to_string());
-            if name == n::FORCES && self.surface_tension.is_some() {
-                out.push("surface tension".to_string());
-            }
-        }
-        out
     }
 }
 

@@ -7,13 +7,17 @@
 use super::estimate::{self, human_bytes};
 use super::file::*;
 use super::{
-    Adaptivity, Criterion, FieldError, FluidRegion, FluidShape, Output, Scene, SceneError,
-    SolidRegion, SurfaceTension, TaylorGreen, Threshold,
+    Adaptivity, FieldError, FluidRegion, FluidShape, Output, Provider, Scene, SceneError,
+    SolidRegion, TaylorGreen,
 };
+use sph_core::refine::MergeWeighting;
 use sph_core::{
     Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
     TwoScaleForm, Vec3,
 };
+use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
+use sph_wavelet::criterion::{SurfaceDetector, WaveletForm};
+use sph_wavelet::{AdaptivityConfig, EnergyThreshold};
 use std::fmt::Display;
 
 /// An allowed interval, printed the way the docs write it.
@@ -359,54 +363,29 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         );
     }
 
-    // [adaptivity]
+    // [adaptivity] and [surface_tension]: the passes' own configs, checked by their own
+    // `validate()`, whose field paths are already the scene's.
+    let seed = file.seed.unwrap_or(0);
     let adaptivity = file.adaptivity.as_ref().map(|a| {
-        let threshold =
-            |c: &mut Check, what: &str, abs: Option<Real>, pct: Option<Real>| -> Threshold {
-                let (ka, kp) = (
-                    format!("adaptivity.energy_{what}"),
-                    format!("adaptivity.energy_{what}_percentile"),
-                );
-                match (abs, pct) {
-                    (Some(v), None) => Threshold::Absolute(c.range(&ka, v, Range::NON_NEGATIVE)),
-                    (None, Some(p)) => {
-                        Threshold::Percentile(c.range(&kp, p, Range::new(0.0, 100.0, true, true)))
-                    }
-                    (None, None) => {
-                        c.fail(&ka, "missing", format!("set {ka} (J) or {kp} (0-100)"));
-                        Threshold::Absolute(0.0)
-                    }
-                    (Some(v), Some(_)) => {
-                        c.fail(&kp, v, format!("set either {ka} or {kp}, not both"));
-                        Threshold::Absolute(v)
-                    }
-                }
+        let (config, split_count) = adaptivity_config(a, seed);
+        if let Err(e) = config.validate() {
+            // The config prints thresholds as Rust values; show them as the scene writes them.
+            let scene_style = |text: String| {
+                [config.energy_split, config.energy_merge]
+                    .iter()
+                    .fold(text, |t, th| {
+                        t.replace(&format!("{th:?}"), &fmt_threshold(*th))
+                    })
             };
-        let energy_split = threshold(&mut c, "split", a.energy_split, a.energy_split_percentile);
-        let energy_merge = threshold(&mut c, "merge", a.energy_merge, a.energy_merge_percentile);
-        match (energy_split, energy_merge) {
-            (Threshold::Absolute(s), Threshold::Absolute(m))
-            | (Threshold::Percentile(s), Threshold::Percentile(m))
-                if m >= s =>
-            {
-                c.fail(
-                    "adaptivity.energy_merge",
-                    m,
-                    format!("must be below the split threshold {s} (hysteresis)"),
-                );
-            }
-            _ => {}
+            c.fail(e.field, scene_style(e.value), scene_style(e.allowed));
         }
-        let dist_split = c.range("adaptivity.dist_split", a.dist_split, Range::NON_NEGATIVE);
-        let dist_merge = c.range("adaptivity.dist_merge", a.dist_merge, Range::POSITIVE);
-        if dist_merge <= dist_split {
+        if let (Some(SurfaceDetectorName::Implicit), Some(t)) = (a.surface, a.surface_threshold) {
             c.fail(
-                "adaptivity.dist_merge",
-                dist_merge,
-                format!("must exceed adaptivity.dist_split = {dist_split} (hysteresis)"),
+                "adaptivity.surface_threshold",
+                t,
+                "is used only by surface = \"offset\"; remove it for surface = \"implicit\"",
             );
         }
-        let split_count = a.split_count.unwrap_or(3);
         if !(2..=64).contains(&split_count) {
             c.fail(
                 "adaptivity.split_count",
@@ -415,25 +394,16 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             );
         }
         Adaptivity {
-            criterion: a.criterion.map_or(Criterion::Galilean, Criterion::from),
-            energy_split,
-            energy_merge,
-            dist_split,
-            dist_merge,
+            config,
             split_count,
         }
     });
-
-    // [surface_tension]
-    let surface_tension = file.surface_tension.as_ref().map(|s| SurfaceTension {
-        sigma: c.range("surface_tension.sigma", s.sigma, Range::NON_NEGATIVE),
-        threshold: c.range("surface_tension.threshold", s.threshold, Range::POSITIVE),
-        air_resistance: c.opt(
-            "surface_tension.air_resistance",
-            s.air_resistance,
-            0.0,
-            Range::NON_NEGATIVE,
-        ),
+    let surface_tension = file.surface_tension.as_ref().map(|s| {
+        let config = surface_tension_config(s);
+        if let Err(e) = config.validate() {
+            c.fail(e.field, e.value, e.allowed);
+        }
+        config
     });
 
     // [output]
@@ -453,11 +423,18 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
                 "is listed twice",
             );
         }
-        if f.pass_column().is_some() && adaptivity.is_none() {
+        let (a, st) = (adaptivity.is_some(), surface_tension.is_some());
+        let missing = match f.provider() {
+            Provider::Core => None,
+            Provider::Adaptivity => (!a).then_some("the [adaptivity] table"),
+            Provider::SurfaceTension => (!st).then_some("the [surface_tension] table"),
+            Provider::Either => (!a && !st).then_some("[adaptivity] or [surface_tension]"),
+        };
+        if let Some(table) = missing {
             c.fail(
                 format!("output.fields[{i}]"),
                 format!("\"{}\"", f.name()),
-                "needs the [adaptivity] table (no pass computes it otherwise)",
+                format!("needs {table} (no pass computes it otherwise)"),
             );
         }
     }
@@ -578,7 +555,9 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         .map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
 
     // Memory, before anything is allocated.
-    let extra = adaptivity.map_or(0, |_| 3) + surface_tension.map_or(0, |_| 2);
+    // Registered columns: surface, surface_distance, wavelet_energy, refine_birth; colour,
+    // 3 gradient components, laplacian, curvature (and surface, shared).
+    let extra = adaptivity.map_or(0, |_| 4) + surface_tension.map_or(0, |_| 6);
     let out_cols = 3 + output
         .fields
         .iter()
@@ -629,7 +608,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
 
     Ok(Scene {
         description: file.description,
-        seed: file.seed.unwrap_or(0),
+        seed,
         params,
         fluid,
         solids,
@@ -643,6 +622,71 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         warnings,
         toml,
     })
+}
+
+/// `[adaptivity]` onto [`AdaptivityConfig`] (absent keys: the config's defaults) and `n`.
+fn adaptivity_config(a: &AdaptivityFile, seed: u64) -> (AdaptivityConfig, u32) {
+    let d = AdaptivityConfig::default();
+    let threshold = |t: Option<ThresholdFile>, default| match t {
+        None => default,
+        Some(ThresholdFile::Absolute(v)) => EnergyThreshold::Absolute(v),
+        Some(ThresholdFile::Percentile(p)) => EnergyThreshold::Percentile {
+            percentile: p.percentile,
+            floor: p.floor.unwrap_or(0.0),
+        },
+    };
+    let surface = match (a.surface, a.surface_threshold) {
+        (Some(SurfaceDetectorName::Implicit), _) => SurfaceDetector::Implicit,
+        (_, Some(threshold)) => SurfaceDetector::Offset { threshold },
+        _ => d.surface,
+    };
+    let config = AdaptivityConfig {
+        criterion: match a.criterion {
+            Some(CriterionName::Paper) => WaveletForm::Paper,
+            Some(CriterionName::Relative) => WaveletForm::Relative,
+            None => d.criterion,
+        },
+        energy_split: threshold(a.energy_split, d.energy_split),
+        energy_merge: threshold(a.energy_merge, d.energy_merge),
+        dist_split: a.dist_split.unwrap_or(d.dist_split),
+        dist_merge: a.dist_merge.unwrap_or(d.dist_merge),
+        surface,
+        split_radius: a.split_radius.unwrap_or(d.split_radius),
+        merge_weighting: match a.merge_weighting {
+            Some(MergeWeightingName::Volume) => MergeWeighting::Volume,
+            Some(MergeWeightingName::Mass) => MergeWeighting::Mass,
+            None => d.merge_weighting,
+        },
+        min_age: a.min_age.unwrap_or(d.min_age),
+        interval: a.interval.unwrap_or(d.interval),
+        seed,
+    };
+    (config, a.split_count.unwrap_or(3))
+}
+
+/// A threshold as the scene file writes it: `2` or `{ percentile = 90, floor = 0 }`.
+fn fmt_threshold(t: EnergyThreshold) -> String {
+    match t {
+        EnergyThreshold::Absolute(v) => v.to_string(),
+        EnergyThreshold::Percentile { percentile, floor } => {
+            format!("{{ percentile = {percentile}, floor = {floor} }}")
+        }
+    }
+}
+
+/// `[surface_tension]` onto [`SurfaceTensionConfig`] (absent keys: the config's defaults).
+fn surface_tension_config(s: &SurfaceTensionFile) -> SurfaceTensionConfig {
+    let d = SurfaceTensionConfig::default();
+    SurfaceTensionConfig {
+        sigma: s.sigma.unwrap_or(d.sigma),
+        threshold: s.threshold.unwrap_or(d.threshold),
+        air_resistance: s.air_resistance.unwrap_or(d.air_resistance),
+        model: match s.model {
+            Some(SurfaceTensionModelName::Mueller2003) => SurfaceTensionModel::Mueller2003,
+            Some(SurfaceTensionModelName::Brackbill1992) => SurfaceTensionModel::Brackbill1992,
+            None => d.model,
+        },
+    }
 }
 
 /// Scene-file path of a field that `SimParams::validate` names.
