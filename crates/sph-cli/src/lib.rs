@@ -8,10 +8,16 @@
 //!   `foxglove.PointCloud` frames and JSON stats, [`recording::Recording`] reads them back.
 //! - [`runner`]: the step loop that writes one frame every `1/frame_rate` simulated seconds
 //!   and stops cleanly on instability or interruption.
+//! - [`export`]: recordings → VTK, PLY and CSV files, one per frame (ParaView, Blender).
+//! - [`mesh`]: free-surface meshes of recorded frames by `splashsurf_lib`, as OBJ or PLY.
+//! - [`render`]: a quick PNG of a frame, coloured by a field, with a legend.
 
 #![warn(missing_docs)]
 
+pub mod export;
+pub mod mesh;
 pub mod recording;
+pub mod render;
 pub mod runner;
 pub mod scene;
 

@@ -1,4 +1,5 @@
-//! The `sph` command: `run`, `check` and `inspect` scenes and recordings.
+//! The `sph` command: `run`, `check` and `inspect` scenes and recordings; `export`, `mesh`
+//! and `render` recordings for ParaView, Blender and PNG viewers.
 //!
 //! Exit codes: 0 success, 1 a run that failed (instability; the recording is still valid),
 //! 2 invalid input, 130 interrupted by Ctrl-C (the recording is finished).
@@ -6,6 +7,8 @@
 use anyhow::{Context, anyhow};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sph_cli::export::{Format, FrameSelection};
+use sph_cli::mesh::{MeshFormat, MeshSettings};
 use sph_cli::recording::{McapSink, Recording};
 use sph_cli::runner::{self, Outcome};
 use sph_cli::scene::{Scene, human_bytes};
@@ -34,6 +37,90 @@ enum Command {
     Check(CheckArgs),
     /// Describe an MCAP recording.
     Inspect(InspectArgs),
+    /// Write the frames of a recording as VTK, PLY or CSV files, one per frame.
+    Export(ExportArgs),
+    /// Reconstruct the free surface of recorded frames (splashsurf) as OBJ or PLY meshes.
+    Mesh(MeshArgs),
+    /// Draw one recorded frame as a PNG, coloured by a field.
+    Render(RenderArgs),
+}
+
+/// `--frames A:B` and `--every K`, shared by export and mesh.
+#[derive(Args)]
+struct FramesArgs {
+    /// Frames A..B-1 (`A:B`, `A:`, `:B` or one index `N`; default all).
+    #[arg(long, value_name = "A:B")]
+    frames: Option<FrameSelection>,
+    /// Keep every K-th selected frame.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
+}
+
+impl FramesArgs {
+    fn selection(&self) -> FrameSelection {
+        self.frames.unwrap_or_default().every(self.every as usize)
+    }
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    /// Recording (MCAP).
+    file: PathBuf,
+    /// vtk (legacy VTK, ParaView), ply (binary PLY, Blender) or csv.
+    #[arg(long, value_name = "FORMAT")]
+    format: Format,
+    /// Output folder (created if needed).
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    #[command(flatten)]
+    frames: FramesArgs,
+}
+
+#[derive(Args)]
+struct MeshArgs {
+    /// Recording (MCAP).
+    file: PathBuf,
+    /// Output folder (created if needed).
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// obj or ply.
+    #[arg(long, value_name = "FORMAT", default_value = "obj")]
+    format: MeshFormat,
+    #[command(flatten)]
+    frames: FramesArgs,
+    /// Marching-cubes cell edge, in particle radii.
+    #[arg(long, value_name = "R", default_value_t = MeshSettings::default().cube_size)]
+    cube_size: f32,
+    /// Iso value of the density map, relative to the rest density.
+    #[arg(long, value_name = "RHO", default_value_t = MeshSettings::default().iso)]
+    iso: f32,
+    /// Kernel compact support, in Large particle spacings.
+    #[arg(long, value_name = "S", default_value_t = MeshSettings::default().support)]
+    support: f32,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Recording (MCAP).
+    file: PathBuf,
+    /// Output image.
+    #[arg(short, long, value_name = "OUT.png")]
+    output: PathBuf,
+    /// Frame index (default: the last frame).
+    #[arg(long, value_name = "N")]
+    frame: Option<usize>,
+    /// Field to colour by (default: speed when recorded).
+    #[arg(long, value_name = "FIELD")]
+    color_by: Option<String>,
+    /// Image size.
+    #[arg(long, value_name = "WxH", default_value = "960x540", value_parser = parse_size)]
+    size: (u32, u32),
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}`: write the size as WIDTHxHEIGHT in pixels, e.g. 960x540");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    Ok((w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?))
 }
 
 #[derive(Args)]
@@ -99,6 +186,9 @@ fn main() -> ExitCode {
         Some(Command::Run(a)) => run(a),
         Some(Command::Check(a)) => check(a),
         Some(Command::Inspect(a)) => inspect(a),
+        Some(Command::Export(a)) => export(a),
+        Some(Command::Mesh(a)) => mesh(a),
+        Some(Command::Render(a)) => render(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -246,11 +336,12 @@ fn progress_bar(scene: &Scene, quiet: bool) -> ProgressBar {
 
 fn check(a: CheckArgs) -> Result<(), Failure> {
     let scene = load(&a.scene, &a.set)?;
-    let sim = scene.build_core().map_err(invalid)?;
+    let sim = scene.build().map_err(invalid)?;
     let est = scene.estimate();
     let p = scene.params();
     let per_layer = sim.particles().count_per_layer();
-    let passes = scene.planned_passes(&sim.pipeline());
+    // Exactly what a run executes, from the built simulation.
+    let passes = sim.pipeline();
     let layers = sim.layers();
     let min_s = if per_layer[1] > 0 || scene.adaptivity().is_some() {
         layers.spacing[1]
@@ -402,5 +493,97 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
             println!("  {line}");
         }
     }
+    Ok(())
+}
+
+fn read_recording(path: &Path) -> Result<Recording, Failure> {
+    let rec = Recording::read(path)
+        .with_context(|| format!("recording {}", path.display()))
+        .map_err(invalid)?;
+    if let Some(why) = &rec.incomplete {
+        eprintln!(
+            "warning: {} is incomplete ({why}); using its {} complete frames",
+            path.display(),
+            rec.frames.len()
+        );
+    }
+    Ok(rec)
+}
+
+fn export(a: ExportArgs) -> Result<(), Failure> {
+    let rec = read_recording(&a.file)?;
+    let files = sph_cli::export::export(&rec, a.format, &a.output, &a.frames.selection())
+        .map_err(invalid)?;
+    let frames = files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == a.format.name()))
+        .count();
+    println!(
+        "wrote {frames} {} files to {}{}",
+        a.format,
+        a.output.display(),
+        if a.format == Format::Vtk {
+            " (and frames.vtk.series, the times for ParaView)"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
+
+fn mesh(a: MeshArgs) -> Result<(), Failure> {
+    let rec = read_recording(&a.file)?;
+    let settings = MeshSettings {
+        cube_size: a.cube_size,
+        iso: a.iso,
+        support: a.support,
+    };
+    let out =
+        sph_cli::mesh::mesh_recording(&rec, &a.frames.selection(), &a.output, a.format, &settings)
+            .map_err(invalid)?;
+    let triangles: usize = out.iter().map(|(_, t)| t).sum();
+    println!(
+        "wrote {} {} meshes ({triangles} triangles) to {}",
+        out.len(),
+        a.format.name(),
+        a.output.display()
+    );
+    Ok(())
+}
+
+fn render(a: RenderArgs) -> Result<(), Failure> {
+    let rec = read_recording(&a.file)?;
+    let scene = sph_cli::mesh::recorded_scene(&rec).map_err(invalid)?;
+    let n = rec.frames.len();
+    let index = a.frame.unwrap_or(n.saturating_sub(1));
+    let frame = rec
+        .frames
+        .get(index)
+        .and_then(sph_cli::export::PointFrame::of)
+        .ok_or_else(|| {
+            invalid(anyhow!(
+                "--frame {index}: the recording has {n} frames (0..{})",
+                n.saturating_sub(1)
+            ))
+        })?;
+    let settings = sph_cli::render::RenderSettings {
+        width: a.size.0,
+        height: a.size.1,
+        color_by: a.color_by,
+        ..Default::default()
+    };
+    let img =
+        sph_cli::render::render(&frame, &scene, &settings).map_err(|e| invalid(anyhow!(e)))?;
+    let file = std::fs::File::create(&a.output)
+        .with_context(|| format!("cannot create {}", a.output.display()))
+        .map_err(invalid)?;
+    img.write_png(std::io::BufWriter::new(file))
+        .with_context(|| format!("writing {}", a.output.display()))
+        .map_err(Failure::Run)?;
+    println!(
+        "wrote frame {index} (t = {:.4} s) to {}",
+        frame.time,
+        a.output.display()
+    );
     Ok(())
 }

@@ -14,3 +14,6 @@ mod recording;
 
 // `sph run`, `sph check`, `sph inspect` end to end.
 mod run;
+
+// `sph export`, `sph mesh`, `sph render`: files for ParaView, Blender and image viewers.
+mod export;
