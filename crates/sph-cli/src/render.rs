@@ -133,6 +133,21 @@ fn label(v: f32) -> String {
     }
 }
 
+/// Unit of a recorded field, for the legend.
+fn unit(field: &str) -> &'static str {
+    match field {
+        "speed" | "vx" | "vy" | "vz" => "m/s",
+        "density" => "kg/m^3",
+        "pressure" => "Pa",
+        "mass" => "kg",
+        "wavelet_energy" => "J/m",
+        "surface_distance" => "m",
+        "curvature" | "colour_grad_x" | "colour_grad_y" | "colour_grad_z" => "1/m",
+        "colour_laplacian" => "1/m^2",
+        _ => "",
+    }
+}
+
 /// Orthographic camera: world → (pixel x, pixel y, depth).
 struct Camera {
     right: Vec3,
@@ -308,7 +323,9 @@ pub fn render(
                 (a.min(v), b.max(v))
             })
     });
-    let span = if vmax > vmin { vmax - vmin } else { 1.0 };
+    // A constant field gets a unit-wide scale starting at its value.
+    let vmax = if vmax > vmin { vmax } else { vmin + 1.0 };
+    let span = vmax - vmin;
     let light = Vec3::new(-0.4, -0.5, 0.75).normalize();
     for i in 0..frame.len() {
         let (cx, cy, cz) = cam.project(pos(i));
@@ -342,18 +359,16 @@ pub fn render(
     }
 
     // Title and legend.
-    img.text(
-        10,
-        10,
-        &format!("t = {:.3} s   {} particles", frame.time, frame.len()),
-        2,
-    );
+    let title = format!("t = {:.3} s   {} particles", frame.time, frame.len());
+    let big = 16 * title.len() as u32 + 20 <= w - legend;
+    img.text(10, 10, &title, if big { 2 } else { 1 });
     if let Some((name, _)) = color
         && legend > 0
     {
         let x0 = i64::from(w - legend) + 10;
         let (top, bottom) = (50_i64, i64::from(h) - 40);
-        img.text(x0, top - 30, name, 2);
+        img.text(x0, top - 38, name, 2);
+        img.text(x0, top - 18, unit(name), 1);
         for y in top..=bottom {
             let t = (bottom - y) as f32 / (bottom - top).max(1) as f32;
             let c = colormap(t).map(|v| (255.0 * v) as u8);

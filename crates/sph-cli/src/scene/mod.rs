@@ -1,7 +1,7 @@
 /*!
-Scene files: TOML text → raw [`SceneFile`] → validated [`Scene`] → [`Simulation`].
+Scene files: TOML text → raw [`SceneFile`] → validated [`Scene`] → [`Simulation`](sph_core::Simulation).
 
-This is the two-level scheme of ripgrep's `LowArgs`/`HiArgs`: [`file`] only mirrors the TOML
+This is the two-level scheme of ripgrep's `LowArgs`/`HiArgs`: [`file`](mod@file) only mirrors the TOML
 (unknown keys and wrong types are errors there), and [`Scene::from_file`] checks every range
 and relation once, so a [`Scene`] is always runnable. The format is documented key by key in
 `scenes/README.md`.
@@ -163,7 +163,7 @@ pub enum Provider {
 impl Field {
     /// The point-cloud fields this output field writes. For the fields of optional passes
     /// these are also the names of the particle columns the passes register
-    /// ([`sph_wavelet::criterion::ENERGY_COLUMN`], [`sph_core::ColourColumns`], ...).
+    /// ([`sph_wavelet::criterion::ENERGY_COLUMN`], [`sph_core::surface_tension::ColourColumns`], ...).
     pub fn columns(self) -> &'static [&'static str] {
         use sph_wavelet::criterion::{DISTANCE_COLUMN, ENERGY_COLUMN, SURFACE_COLUMN};
         match self {
