@@ -38,7 +38,7 @@ fn run(model: SurfaceTensionModel) -> Vec<u64> {
         "colour_grad_y",
         "colour_grad_z",
         "colour_laplacian",
-        "surface",
+        "colour_surface",
         "curvature",
     ] {
         let col = p.find_column(name).expect(name);

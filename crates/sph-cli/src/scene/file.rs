@@ -388,8 +388,10 @@ pub enum FieldName {
     WaveletEnergy,
     /// Distance to the surface (m), from the adaptivity pass.
     SurfaceDistance,
-    /// Surface flag (1 on the surface), from the colour field or the adaptivity pass.
+    /// Surface flag (1 on the surface) of the adaptivity pass's detector (eq 12).
     Surface,
+    /// Surface flag (1 where `|grad c| h` is above the threshold) of the colour field.
+    ColourSurface,
     /// Colour field `c`, from the surface-tension pass.
     Colour,
     /// Colour-field gradient `grad c` (`colour_grad_x`, `_y`, `_z`, 1/m).

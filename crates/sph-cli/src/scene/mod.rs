@@ -156,8 +156,6 @@ pub enum Provider {
     Adaptivity,
     /// `[surface_tension]` (the colour-field pass).
     SurfaceTension,
-    /// Either table (both register the `surface` column).
-    Either,
 }
 
 impl Field {
@@ -178,6 +176,7 @@ impl Field {
             Field::WaveletEnergy => &[ENERGY_COLUMN],
             Field::SurfaceDistance => &[DISTANCE_COLUMN],
             Field::Surface => &[SURFACE_COLUMN],
+            Field::ColourSurface => &["colour_surface"],
             Field::Colour => &["colour"],
             Field::ColourGradient => &["colour_grad_x", "colour_grad_y", "colour_grad_z"],
             Field::ColourLaplacian => &["colour_laplacian"],
@@ -197,11 +196,12 @@ impl Field {
     /// Which table's passes compute this field.
     pub fn provider(self) -> Provider {
         match self {
-            Field::WaveletEnergy | Field::SurfaceDistance => Provider::Adaptivity,
-            Field::Colour | Field::ColourGradient | Field::ColourLaplacian | Field::Curvature => {
-                Provider::SurfaceTension
-            }
-            Field::Surface => Provider::Either,
+            Field::WaveletEnergy | Field::SurfaceDistance | Field::Surface => Provider::Adaptivity,
+            Field::Colour
+            | Field::ColourSurface
+            | Field::ColourGradient
+            | Field::ColourLaplacian
+            | Field::Curvature => Provider::SurfaceTension,
             _ => Provider::Core,
         }
     }

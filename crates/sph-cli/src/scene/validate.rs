@@ -428,7 +428,6 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             Provider::Core => None,
             Provider::Adaptivity => (!a).then_some("the [adaptivity] table"),
             Provider::SurfaceTension => (!st).then_some("the [surface_tension] table"),
-            Provider::Either => (!a && !st).then_some("[adaptivity] or [surface_tension]"),
         };
         if let Some(table) = missing {
             c.fail(

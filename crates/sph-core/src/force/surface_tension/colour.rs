@@ -195,7 +195,7 @@ impl ColourColumns {
                 p.register_column("colour_grad_z", 0.0),
             ],
             laplacian: p.register_column("colour_laplacian", 0.0),
-            surface: p.register_column("surface", 0.0),
+            surface: p.register_column("colour_surface", 0.0),
             curvature: p.register_column("curvature", 0.0),
         }
     }
