@@ -28,7 +28,8 @@ use crate::criterion::{
     DISTANCE_COLUMN, ENERGY_COLUMN, Neighborhood, SURFACE_COLUMN, SurfaceDetector, WaveletForm,
     detect_surface, distance_field, lists_for, wavelet_energy,
 };
-use sph_core::refine::{EventSettings, Events, MergeWeighting, apply_events};
+use sph_core::refine::{Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id};
+use rayon::prelude::*;
 use sph_core::{
     Layer, Particles, Pass, PassOutcome, Real, Simulation, Stage, StepContext, StepError,
 };
@@ -107,6 +108,13 @@ pub struct AdaptivityConfig {
     pub min_age: u32,
     /// Evaluate the criteria and refine every this many steps (default 1, >= 1).
     pub interval: u32,
+    /// Steps `K >= 1` over which an event hands the mass from the old particles to the new
+    /// ones (temporal blending, Orthmann & Kolb 2012; [`sph_core::refine::Blend`]); 1 is the
+    /// paper's instantaneous split and merge (default 20).
+    pub blend_steps: u32,
+    /// Merge a Small particle only when every Small neighbour within `h_L` may merge too
+    /// (default true).
+    pub merge_whole_neighborhood: bool,
     /// Seed of the child placement (default 0).
     pub seed: u64,
 }
@@ -130,6 +138,8 @@ impl Default for AdaptivityConfig {
             merge_weighting: MergeWeighting::default(),
             min_age: 20,
             interval: 1,
+            blend_steps: 20,
+            merge_whole_neighborhood: true,
             seed: 0,
         }
     }
@@ -232,6 +242,13 @@ impl AdaptivityConfig {
         if self.interval == 0 {
             return Err(err("adaptivity.interval", self.interval, "must be >= 1"));
         }
+        if self.blend_steps == 0 {
+            return Err(err(
+                "adaptivity.blend_steps",
+                self.blend_steps,
+                "must be >= 1",
+            ));
+        }
         Ok(())
     }
 
@@ -272,6 +289,7 @@ pub fn passes(config: AdaptivityConfig) -> Vec<Box<dyn Pass>> {
         Box::new(SplitMergePass {
             config,
             last: Default::default(),
+            blends: Vec::new(),
         }),
     ]
 }
@@ -394,6 +412,7 @@ pub struct Decision {
 pub struct SplitMergePass {
     config: AdaptivityConfig,
     last: Decision,
+    blends: Vec<Blend>,
 }
 
 impl SplitMergePass {
@@ -401,14 +420,40 @@ impl SplitMergePass {
     pub fn last(&self) -> Decision {
         self.last
     }
+
+    /// The blends in progress.
+    pub fn blends(&self) -> &[Blend] {
+        &self.blends
+    }
+
+    /// `true` for every particle that is a donor or receiver of a blend in progress: it
+    /// takes part in no new event until its blend is done.
+    fn busy(&self, p: &Particles) -> Vec<bool> {
+        let mut busy = vec![false; p.len()];
+        if self.blends.is_empty() {
+            return busy;
+        }
+        let at = index_by_id(p);
+        let ids = self
+            .blends
+            .iter()
+            .flat_map(|b| b.donors.iter().map(|d| d.0).chain(b.receivers.iter().copied()));
+        for id in ids {
+            if let Some(&k) = at.get(id.0 as usize).filter(|&&k| k != u32::MAX) {
+                busy[k as usize] = true;
+            }
+        }
+        busy
+    }
 }
 
-/// Chooses the events of one step from the criteria (§4.3). Pure: the pass and the tests call
-/// it alike.
+/// Chooses the events of one step from the criteria (§4.3); particles flagged `busy` (in a
+/// blend) take part in none. Pure: the pass and the tests call it alike.
 pub fn decide(
     config: &AdaptivityConfig,
     nb: &Neighborhood<'_>,
     p: &Particles,
+    busy: &[bool],
     split_count: usize,
     step: u64,
 ) -> (Events, Decision) {
@@ -419,7 +464,7 @@ pub fn decide(
     sorted.sort_unstable_by(Real::total_cmp);
     let es = config.energy_split.resolve(&sorted);
     let em = config.energy_merge.resolve(&sorted).min(es);
-    let old = |i: usize| step as Real - birth[i] >= config.min_age as Real;
+    let old = |i: usize| !busy[i] && step as Real - birth[i] >= config.min_age as Real;
     let splits: Vec<usize> = (0..p.len())
         .filter(|&i| {
             p.layer[i] == Layer::Large && old(i) && (energy[i] > es || dist[i] < config.dist_split)
@@ -430,6 +475,28 @@ pub fn decide(
             p.layer[i] == Layer::Small && old(i) && energy[i] < em && dist[i] > config.dist_merge
         })
         .collect();
+    // Whole neighbourhood (within h_L): a Small particle merges only where every Small
+    // neighbour may merge too, so Large particles form inside regions that coarsen as a
+    // whole instead of one at a time among Small ones, where the two-scale density sum of
+    // a lone Large particle is biased low and its pressure kicks it (see the hysteresis test).
+    let h_large = nb.layers.support[Layer::Large.index()];
+    let mergeable: Vec<bool> = if config.merge_whole_neighborhood {
+        (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                mergeable[i]
+                    && nb.lists.of(i).iter().all(|&j| {
+                        let j = j as usize;
+                        p.layer[j] == Layer::Large
+                            || mergeable[j]
+                            || nb.domain.separation(nb.x[i], nb.x[j]).length_squared()
+                                >= h_large * h_large
+                    })
+            })
+            .collect()
+    } else {
+        mergeable
+    };
     let h_small = nb.layers.support[Layer::Small.index()];
     let mut claimed = vec![false; p.len()];
     let mut merges = Vec::new();
@@ -472,18 +539,21 @@ impl Pass for SplitMergePass {
         Stage::AfterVelocity
     }
     fn should_run(&self, step: u64) -> bool {
-        self.config.runs(step)
+        self.config.runs(step) || !self.blends.is_empty()
     }
     fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
         let n = ctx.params.split_count as usize;
-        let (events, decision) = {
+        let (events, decision) = if self.config.runs(ctx.step) {
+            let busy = self.busy(p);
             let mut scratch = None;
             let lists = lists_for(ctx, p, &mut scratch);
             let nb = Neighborhood::of_step(ctx, p, lists);
-            decide(&self.config, &nb, p, n, ctx.step)
+            decide(&self.config, &nb, p, &busy, n, ctx.step)
+        } else {
+            (Events::default(), Decision::default())
         };
         self.last = decision;
-        if events.splits.is_empty() && events.merges.is_empty() {
+        if events.splits.is_empty() && events.merges.is_empty() && self.blends.is_empty() {
             return Ok(PassOutcome::default());
         }
         let settings = EventSettings {
@@ -492,8 +562,9 @@ impl Pass for SplitMergePass {
             weighting: self.config.merge_weighting,
             seed: self.config.seed,
             step: ctx.step,
+            blend_steps: self.config.blend_steps,
         };
-        let applied = apply_events(p, &ctx.params.domain, &events, &settings);
+        let applied = apply_events(p, &ctx.params.domain, &events, &settings, &mut self.blends);
         let c = p.register_column(BIRTH_COLUMN, NEVER);
         p.column_mut(c)[applied.children.start..applied.merged.end].fill(ctx.step as Real);
         Ok(PassOutcome {

@@ -74,6 +74,7 @@ fn pipeline_names_each_pass_of_algorithm_2() {
             "distance field",
             "wavelet energy",
             "density + pressure",
+            "wall pressure",
             "pressure + viscosity",
             "split/merge",
             "integration"
@@ -95,7 +96,7 @@ fn pipeline_names_each_pass_of_algorithm_2() {
     }
     // No adaptivity: none of it is built.
     let plain = dam_break(None);
-    assert_eq!(plain.pipeline().len(), 4);
+    assert_eq!(plain.pipeline().len(), 5);
 }
 
 #[test]
@@ -145,9 +146,12 @@ fn max_error(sim: &Simulation, sel: impl Fn(usize) -> bool) -> Real {
         .fold(0.0, Real::max)
 }
 
-#[test]
-fn density_disturbance_of_a_split_is_bounded() {
-    // A periodic block at rest without gravity: the density error is the lattice's own.
+/// A periodic block at rest without gravity (so its density error is the lattice's own,
+/// 0.0000); every Large particle within 3 s of the centre is split into 3 with children at
+/// `radius` x half the Large spacing, the mass blended in over `blend_steps` steps. Returns
+/// the particles split, the error just after the event's first step, the peak over the 60
+/// steps after it and the error at the end.
+fn split_block(radius: Real, blend_steps: u32) -> (usize, Real, Real, Real) {
     let l = 12.0 * S;
     let mut params = SimParams::new(
         Domain::new(Vec3::ZERO, Vec3::splat(l)).with_periodic([true; 3]),
@@ -166,68 +170,77 @@ fn density_disturbance_of_a_split_is_bounded() {
         .build()
         .unwrap();
     sim.step().unwrap();
-    let before = max_error(&sim, |_| true);
-    // Split every Large particle within 3 s of the centre.
+    assert!(max_error(&sim, |_| true) < 1e-4);
     let c = Vec3::splat(l / 2.0);
-    let p = sim.particles();
-    let splits: Vec<usize> = (0..p.len())
-        .filter(|&i| (p.x[i] - c).length() < 3.0 * S)
-        .collect();
+    let splits: Vec<usize> = {
+        let p = sim.particles();
+        (0..p.len())
+            .filter(|&i| (p.x[i] - c).length() < 3.0 * S)
+            .collect()
+    };
     let n_split = splits.len();
-    let mut rows = Vec::new();
-    for radius in [0.5, 0.8, 1.0] {
-        let mut s2 = SimulationBuilder::new(sim.params().clone());
-        s2 = s2.fluid_block(FluidBlock {
-            min: Vec3::ZERO,
-            max: Vec3::splat(l),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 0,
-        });
-        let mut s2 = s2.build().unwrap();
-        s2.step().unwrap();
-        let splits: Vec<usize> = {
-            let p = s2.particles();
-            (0..p.len())
-                .filter(|&i| (p.x[i] - c).length() < 3.0 * S)
-                .collect()
-        };
-        let d = s2.params().domain;
-        let n = s2.params().split_count as usize;
-        apply_events(
-            s2.particles_mut(),
-            &d,
-            &Events {
-                splits,
-                merges: vec![],
-            },
-            &EventSettings {
-                split_count: n,
-                split_radius: radius * 0.5 * S,
-                weighting: Default::default(),
-                seed: 1,
-                step: 1,
-            },
-        );
-        s2.step().unwrap();
-        let after = max_error(&s2, |_| true);
-        let small = max_error(&s2, |i| s2.particles().layer[i] == Layer::Small);
-        for _ in 0..50 {
-            s2.step().unwrap();
-        }
-        let later = max_error(&s2, |_| true);
-        rows.push((radius, after, small, later));
+    let d = sim.params().domain;
+    let mut settings = EventSettings {
+        split_count: sim.params().split_count as usize,
+        split_radius: radius * 0.5 * S,
+        weighting: Default::default(),
+        seed: 1,
+        step: 1,
+        blend_steps,
+    };
+    let mut blends = Vec::new();
+    let mut events = Events {
+        splits,
+        merges: vec![],
+    };
+    let (mut first, mut peak) = (None, 0.0 as Real);
+    let (m0, p0) = (sim.particles().total_mass(), sim.particles().total_momentum());
+    for _ in 0..60 {
+        apply_events(sim.particles_mut(), &d, &events, &settings, &mut blends);
+        events = Events::default();
+        settings.step += 1;
+        let (m, mom) = (sim.particles().total_mass(), sim.particles().total_momentum());
+        assert!((m - m0).abs() <= 1e-13 * m0, "mass {m} vs {m0}");
+        assert!((mom - p0).length() <= 1e-13 * m0, "momentum {mom} vs {p0}");
+        sim.step().unwrap();
+        let e = max_error(&sim, |_| true);
+        first.get_or_insert(e);
+        peak = peak.max(e);
     }
-    println!("split of {n_split} Large particles into 3: max |rho/rho0 - 1| before {before:.4}");
-    for (radius, after, small, later) in &rows {
+    assert!(blends.is_empty());
+    (n_split, first.unwrap(), peak, max_error(&sim, |_| true))
+}
+
+/// Issue #4: "report and bound the density error just after events; if it spikes, damp it".
+/// Measured (136 Large particles split into 3 at radius 0.8, max |rho/rho0 - 1| from 0.0000):
+///
+/// | blend_steps | after 1 step | peak over 60 steps | after 60 steps |
+/// |---|---|---|---|
+/// | 1 (instant, the paper) | 0.2292 | 0.2292 | 0.0927 |
+/// | 5 | 0.0669 | 0.1482 | 0.0789 |
+/// | 10 | 0.0507 | 0.1226 | 0.0825 |
+/// | 20 (default) | 0.0432 | 0.0858 | 0.0547 |
+///
+/// (Radius 0.5 and 1.0 with 10 steps peak at 0.214 and 0.167: 0.8 stays the default.) The
+/// error left after 60 steps is the two-scale lattice's own, which a block at rest with
+/// water's viscosity does not damp in 60 steps.
+#[test]
+fn density_disturbance_of_a_split_is_damped_by_mass_blending() {
+    let mut peaks = Vec::new();
+    for k in [1, 5, 10, 20] {
+        let (n, first, peak, end) = split_block(0.8, k);
         println!(
-            "  split_radius {radius}: just after {after:.4} (children {small:.4}), 50 steps later {later:.4}"
+            "split of {n} Large particles into 3, blend_steps {k:2}: max |rho/rho0 - 1| after 1 step {first:.4}, peak over 60 steps {peak:.4}, after 60 steps {end:.4}"
         );
+        peaks.push(peak);
     }
-    let default = rows.iter().find(|r| r.0 == 0.8).unwrap();
-    // FIXME: not damped yet (no mass blending): measured 0.23 for the default radius 0.8,
-    // relaxing to 0.10 within 50 steps.
-    assert!(default.1 < 0.3, "density spike {} after a split", default.1);
+    assert!(
+        peaks.windows(2).all(|w| w[1] < w[0]),
+        "longer blending must lower the peak: {peaks:?}"
+    );
+    assert!(peaks[0] > 0.2, "the instantaneous split spikes: {peaks:?}");
+    // Default K = 20: the peak is cut to 0.37 of the instantaneous one (0.086 vs 0.229).
+    assert!(peaks[3] < 0.10 && peaks[3] < 0.45 * peaks[0], "{peaks:?}");
 }
 
 #[test]

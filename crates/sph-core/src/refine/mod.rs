@@ -231,6 +231,110 @@ pub struct EventSettings {
     pub seed: u64,
     /// Step number (part of the placement seed).
     pub step: u64,
+    /// Steps `K >= 1` over which the mass moves from the old particles to the new ones
+    /// ([`Blend`]); 1 is the paper's instantaneous event.
+    pub blend_steps: u32,
+}
+
+/// A mass transfer in progress: temporal blending after Orthmann & Kolb (2012), "Temporal
+/// blending for adaptive SPH", Computer Graphics Forum 31(8).
+///
+/// An event does not swap particles at once: the new particles (the *receivers*: the `n`
+/// children of a split, the one merged particle of a merge) start empty and the old ones (the
+/// *donors*: the parent, the merge members) stay in the simulation and hand their mass over
+/// in `K` equal stages, one per step, so the density (eq 4, linear in the masses) moves
+/// from the old configuration to the new one gradually and the pressure has `K` steps to
+/// rearrange the particles instead of one.
+///
+/// At stage `t` donor `d` holds `m_d (K - t) / K` of its mass `m_d` at the event; the mass
+/// `delta` it gave up in this stage goes to the receivers in equal shares, so the total
+/// mass is conserved to round-off at every step (and to the last bit when the shares are
+/// exact). The mass arrives with the donors' mass-weighted mean velocity `v_D`, mixed
+/// inelastically into the receiver (`v_r <- (m_r v_r + delta_r v_D) / (m_r + delta_r)`),
+/// so linear momentum is conserved to round-off too. After stage `K` the donors are empty and
+/// are removed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Blend {
+    /// Donors and their mass at the event.
+    pub donors: Vec<(ParticleId, Real)>,
+    /// Receivers, each taking an equal share.
+    pub receivers: Vec<ParticleId>,
+    /// Stages done.
+    pub done: u32,
+    /// Stages in all, `K`.
+    pub steps: u32,
+}
+
+impl Blend {
+    /// Whether `K` stages are done.
+    pub fn finished(&self) -> bool {
+        self.done >= self.steps
+    }
+}
+
+/// Store index of every id (`u32::MAX` where the id is not in the store).
+pub fn index_by_id(p: &Particles) -> Vec<u32> {
+    let top = p.id.iter().map(|i| i.0 as usize + 1).max().unwrap_or(0);
+    let mut at = vec![u32::MAX; top];
+    for (k, id) in p.id.iter().enumerate() {
+        at[id.0 as usize] = k as u32;
+    }
+    at
+}
+
+/// Runs one stage of every blend and returns the mask of donors that are now empty (to be
+/// removed by the caller). Finished blends, and blends whose receivers all left the domain,
+/// are dropped from `blends`; a donor that left the domain took its mass with it.
+fn advance_blends(p: &mut Particles, blends: &mut Vec<Blend>) -> Vec<bool> {
+    let mut keep = vec![true; p.len()];
+    if blends.is_empty() {
+        return keep;
+    }
+    let at = index_by_id(p);
+    let find = |id: ParticleId| {
+        at.get(id.0 as usize)
+            .copied()
+            .filter(|&k| k != u32::MAX)
+            .map(|k| k as usize)
+    };
+    // Blends touch disjoint particles, so running them in order is the same as any order.
+    blends.retain_mut(|b| {
+        let receivers: Vec<usize> = b.receivers.iter().filter_map(|&r| find(r)).collect();
+        if receivers.is_empty() {
+            return false;
+        }
+        b.done += 1;
+        let (t, k) = (b.done as Real, b.steps as Real);
+        let (mut delta, mut momentum, mut single) = (0.0, Vec3::ZERO, None);
+        for (n, &(id, m0)) in b.donors.iter().enumerate() {
+            let Some(d) = find(id) else { continue };
+            let now = if b.finished() { 0.0 } else { m0 * (k - t) / k };
+            let gave = p.mass[d] - now;
+            p.mass[d] = now;
+            delta += gave;
+            momentum += p.v[d] * gave;
+            single = if n == 0 { Some(p.v[d]) } else { None };
+            if b.finished() {
+                keep[d] = false;
+            }
+        }
+        // One donor (a split): its velocity exactly, not momentum / mass.
+        let v_donor = single.unwrap_or(momentum / delta);
+        let share = delta / receivers.len() as Real;
+        if share > 0.0 {
+            for &r in &receivers {
+                let m = p.mass[r];
+                p.v[r] = if m == 0.0 {
+                    v_donor
+                } else {
+                    (p.v[r] * m + v_donor * share) / (m + share)
+                };
+                p.mass[r] = m + share;
+            }
+        }
+        !b.finished()
+    });
+    keep
 }
 
 /// What [`apply_events`] created, as store indices after the call.
@@ -240,18 +344,24 @@ pub struct Applied {
     pub children: std::ops::Range<usize>,
     /// Indices of the merged particles, one per group in order.
     pub merged: std::ops::Range<usize>,
+    /// Donors removed (their blends finished in this call).
+    pub removed: usize,
 }
 
-/// Applies a batch: pushes the children and the merged particles (children first, in the
-/// order of the events, so ids are assigned deterministically), copies each new particle's
-/// extra columns from its parent (from the first member for a merge), then removes the
-/// parents and merge members in one compaction.
+/// Applies a batch and one stage of every blend in progress: pushes the children and the
+/// merged particles empty (children first, in the order of the events, so ids are assigned
+/// deterministically), copies each new particle's extra columns from its parent (from the
+/// first member for a merge), appends one [`Blend`] per event to `blends`, runs a stage of
+/// every blend (old ones first) and removes the donors that are empty, in one compaction.
+/// With `blend_steps = 1` that is the paper's instantaneous split and merge.
 pub fn apply_events(
     particles: &mut Particles,
     domain: &Domain,
     events: &Events,
     s: &EventSettings,
+    blends: &mut Vec<Blend>,
 ) -> Applied {
+    assert!(s.blend_steps >= 1, "blend_steps must be >= 1");
     let n0 = particles.len();
     let p = &*particles;
     // Children are computed in parallel; each parent has its own seeded stream.
@@ -277,31 +387,47 @@ pub fn apply_events(
             merge(domain, &members, s.weighting)
         })
         .collect();
-    let mut keep = vec![true; n0];
+    let mut claimed = vec![false; n0];
+    let mut add = |particles: &mut Particles, donors: &[usize], born: &[NewParticle]| {
+        let blend = Blend {
+            donors: donors
+                .iter()
+                .map(|&i| {
+                    debug_assert!(!claimed[i], "particle {i} claimed twice");
+                    claimed[i] = true;
+                    (particles.id[i], particles.mass[i])
+                })
+                .collect(),
+            receivers: born
+                .iter()
+                .map(|c| {
+                    let id = particles.push(NewParticle { mass: 0.0, ..*c });
+                    particles.copy_extra_columns(donors[0], particles.len() - 1);
+                    id
+                })
+                .collect(),
+            done: 0,
+            steps: s.blend_steps,
+        };
+        blends.push(blend);
+    };
     for (&i, kids) in events.splits.iter().zip(&children) {
-        debug_assert!(keep[i], "particle {i} claimed twice");
-        keep[i] = false;
-        for c in kids {
-            particles.push(*c);
-            particles.copy_extra_columns(i, particles.len() - 1);
-        }
+        add(particles, &[i], kids);
     }
     let n_children = particles.len() - n0;
     for (g, m) in events.merges.iter().zip(&merged) {
-        for &i in g {
-            debug_assert!(keep[i], "particle {i} claimed twice");
-            keep[i] = false;
-        }
-        particles.push(*m);
-        particles.copy_extra_columns(g[0], particles.len() - 1);
+        add(particles, g, std::slice::from_ref(m));
     }
+    let keep = advance_blends(particles, blends);
     let removed = keep.iter().filter(|k| !**k).count();
-    keep.resize(particles.len(), true);
-    particles.retain(&keep);
+    if removed > 0 {
+        particles.retain(&keep);
+    }
     let start = n0 - removed;
     Applied {
         children: start..start + n_children,
         merged: start + n_children..particles.len(),
+        removed,
     }
 }
 
@@ -406,7 +532,8 @@ mod tests {
             let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
             let before = p.clone();
             let applied = apply_events(&mut p, &d, &Events { splits: splits.clone(), merges: merges.clone() },
-                &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3 });
+                &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3, blend_steps: 1 },
+                &mut Vec::new());
             let merged_away: usize = merges.iter().map(|g| g.len() - 1).sum();
             prop_assert_eq!(p.len(), n + splits.len() * (split_count - 1) - merged_away);
             prop_assert!(close(p.total_mass(), m0, m0));
@@ -429,6 +556,55 @@ mod tests {
                     prop_assert!(com.length() <= 1e-12 * mass);
                 }
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// Blending over `K` steps (Orthmann & Kolb 2012): after every stage the total mass
+        /// and momentum equal the initial ones to round-off, the donors are removed after
+        /// stage `K` exactly, and the receivers then hold the donors' whole mass.
+        #[test]
+        fn blending_conserves_mass_and_momentum_at_every_stage(
+            seed in any::<u64>(),
+            n in 20usize..80,
+            split_count in 2usize..6,
+            blend_steps in 1u32..8,
+        ) {
+            let d = domain();
+            let mut p = store(seed, n, 2);
+            let large: Vec<usize> = (0..n).filter(|&i| p.layer[i] == Layer::Large).collect();
+            let small: Vec<usize> = (0..n).filter(|&i| p.layer[i] == Layer::Small).collect();
+            let splits: Vec<usize> = large.iter().copied().step_by(2).collect();
+            let merges: Vec<Vec<usize>> = small.chunks_exact(split_count).map(|c| c.to_vec()).collect();
+            let donor_mass: Real = splits.iter().chain(merges.iter().flatten()).map(|&i| p.mass[i]).sum();
+            let (m0, p0) = (p.total_mass(), p.total_momentum());
+            let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
+            let s = EventSettings { split_count, split_radius: 0.01, weighting: MergeWeighting::Mass,
+                seed, step: 0, blend_steps };
+            let mut blends = Vec::new();
+            let events = Events { splits: splits.clone(), merges: merges.clone() };
+            let mut applied = apply_events(&mut p, &d, &events, &s, &mut blends);
+            let born = applied.children.len() + applied.merged.len();
+            let receivers: Vec<ParticleId> =
+                p.id[applied.children.start..applied.merged.end].to_vec();
+            for stage in 1..=blend_steps {
+                prop_assert!(close(p.total_mass(), m0, m0), "stage {}", stage);
+                prop_assert!((p.total_momentum() - p0).length() <= 1e-12 * pscale, "stage {}", stage);
+                if stage < blend_steps {
+                    // Donors and receivers are both present.
+                    prop_assert_eq!(p.len(), n + born);
+                    prop_assert_eq!(blends.len(), splits.len() + merges.len());
+                    applied = apply_events(&mut p, &d, &Events::default(), &s, &mut blends);
+                } else {
+                    prop_assert!(blends.is_empty());
+                }
+            }
+            let _ = applied;
+            prop_assert_eq!(p.len(), n - splits.len() - merges.iter().map(Vec::len).sum::<usize>() + born);
+            let got: Real = receivers.iter().map(|&r| p.mass[p.index_of(r).unwrap()]).sum();
+            prop_assert!(close(got, donor_mass, donor_mass));
         }
     }
 
@@ -468,7 +644,9 @@ mod tests {
                 weighting: MergeWeighting::Volume,
                 seed: 0,
                 step: 0,
+                blend_steps: 1,
             },
+            &mut Vec::new(),
         );
         assert_eq!(p.len(), 10 + 2 - 2);
         for k in a.children {
