@@ -243,6 +243,21 @@ fn density_disturbance_of_a_split_is_damped_by_mass_blending() {
     assert!(peaks[3] < 0.10 && peaks[3] < 0.45 * peaks[0], "{peaks:?}");
 }
 
+/// Hysteresis in a steady flow (issue #4). Measured over 400 steps, thresholds p95 / p60 of
+/// `e^`, `d` 2 s / 4 s, `min_age` 20, `blend_steps` 20:
+///
+/// | merge rule | merges | merged particles split again within 100 steps |
+/// |---|---|---|
+/// | per particle (before) | 1752 (400 steps) | 1744 (99.5 %) |
+/// | whole neighbourhood mergeable (default) | 18 | 9 (50 %) |
+///
+/// NOT FIXED: the whole-neighbourhood rule cuts the churn ~90-fold, but most of the few
+/// merged particles still re-split. A merged Large particle among Small ones ends up
+/// underdense (rho/rho0 0.80-0.97 measured) and moving 0.3-0.6 m/s relative to its
+/// neighbours, so its `e^` is 1-11 x the 95th percentile when it re-splits; a gather-form
+/// density (`W(x, h_i)` only) and a neighbourhood-smoothed split energy were tried and did
+/// not change that. This test bounds the current behaviour so a regression fails; tighten
+/// it when the two-scale transition is fixed in the solver.
 #[test]
 fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
     // A periodic channel of uniform, steady flow over a floor: the free surface refines, the
@@ -268,6 +283,7 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
         })
         .build()
         .unwrap();
+    let min_age = 20;
     install(
         &mut sim,
         AdaptivityConfig {
@@ -281,52 +297,53 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
             },
             dist_split: 2.0 * S,
             dist_merge: 4.0 * S,
-            min_age: 20,
+            min_age,
             ..AdaptivityConfig::default()
         },
     )
     .unwrap();
-    let min_age = 20.0;
-    let window = 5.0 * min_age;
-    let (mut splits, mut merges, mut resplits, mut early) = (0, 0, 0, 0);
-    for _ in 0..1000 {
-        let before: std::collections::HashMap<u32, Real> = {
-            let p = sim.particles();
-            let b = p.column(p.find_column(BIRTH_COLUMN).unwrap());
-            (0..p.len())
-                .filter(|&i| p.layer[i] == Layer::Large && b[i] >= 0.0)
-                .map(|i| (p.id[i].0, b[i]))
-                .collect()
-        };
-        let step = sim.step_count() as Real;
+    let window = 100.0;
+    // Merged particles by id: (birth step, mass last step). A merged particle re-splits when
+    // it becomes a split's donor: its mass starts to fall (blending), or it vanishes.
+    let mut merged: std::collections::HashMap<u32, (Real, Real)> = Default::default();
+    let (mut merges, mut resplits, mut early) = (0, 0, 0);
+    for _ in 0..400 {
         let r = sim.step().unwrap();
-        splits += r.refinement.splits;
-        merges += r.refinement.merges;
-        if r.refinement.splits > 0 {
-            let alive: std::collections::HashSet<u32> =
-                sim.particles().id.iter().map(|i| i.0).collect();
-            for (id, b) in &before {
-                if !alive.contains(id) {
-                    resplits += (step - b < window) as usize;
-                    early += (step - b < min_age) as usize;
-                }
+        let step = sim.step_count() as Real - 1.0;
+        let p = sim.particles();
+        let birth = p.column(p.find_column(BIRTH_COLUMN).unwrap());
+        let at: std::collections::HashMap<u32, usize> =
+            p.id.iter().enumerate().map(|(i, id)| (id.0, i)).collect();
+        merged.retain(|id, (b, m)| match at.get(id) {
+            Some(&i) if p.mass[i] >= *m => {
+                *m = p.mass[i];
+                true
+            }
+            _ => {
+                resplits += (step - *b < window) as usize;
+                early += (step - *b < min_age as Real) as usize;
+                false
+            }
+        });
+        for i in 0..p.len() {
+            if p.layer[i] == Layer::Large && birth[i] == step {
+                merged.insert(p.id[i].0, (step, p.mass[i]));
             }
         }
+        merges += r.refinement.merges;
     }
     println!(
-        "1000 steps of steady flow: {splits} splits, {merges} merges, {early} merged particles split again within min_age = {min_age} steps, {resplits} within {window} steps; [large, small] = {:?}",
+        "400 steps of steady flow: {merges} merges, {early} merged particles split again within min_age = {min_age} steps, {resplits} within {window} steps; [large, small] = {:?}",
         sim.particles().count_per_layer()
     );
     assert!(merges > 0);
     // The cooldown holds: no merged particle splits before min_age.
     assert_eq!(early, 0);
-    // FIXME: the threshold bands alone do not stop flip-flopping here. A merged Large particle
-    // among Small ones is kicked by the two-scale pressure mismatch, its wavelet energy jumps
-    // above the 95th percentile, and it splits again as soon as the cooldown ends: measured
-    // 966 of 966 merges re-split within 100 steps. This asserts the current behaviour so a
-    // fix shows up as a failure to update.
+    // Measured 18 merges, 9 re-splits (see the table); before the whole-neighbourhood
+    // rule, ~1750 and 99.5 %.
+    assert!(merges <= 60, "{merges} merges: the churn is back");
     assert!(
-        resplits as Real >= 0.9 * merges as Real,
-        "{resplits} of {merges}: improved, tighten this test"
+        resplits as Real <= 0.75 * merges as Real,
+        "{resplits} of {merges} merged particles re-split within {window} steps"
     );
 }
