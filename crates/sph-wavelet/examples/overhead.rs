@@ -6,35 +6,9 @@
 //! thresholds that make no event fire, so both runs keep the same particles and the
 //! difference is the criteria passes alone; the split/merge decision still runs.
 
-use sph_core::{
-    Domain, FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3,
-};
-use sph_wavelet::refine::{AdaptivityConfig, EnergyThreshold, install};
-
-fn scene(n: usize) -> Simulation {
-    // A dam-break column with n particles at s = 0.01 m, aspect 1 : 1 : 2.
-    let s: Real = 0.01;
-    let side = ((n as Real / 2.0).cbrt()).round() * s;
-    let (lx, ly, lz) = (side, side, 2.0 * side);
-    let tank = Vec3::new(4.0 * lx, ly, 1.5 * lz);
-    let mut params = SimParams::new(Domain::new(Vec3::splat(-0.05), tank + Vec3::splat(0.05)), s);
-    params.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * lz).sqrt();
-    SimulationBuilder::new(params)
-        .fluid_block(FluidBlock {
-            min: Vec3::ZERO,
-            max: Vec3::new(lx, ly, lz),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 0,
-        })
-        .solid(Solid::Tank {
-            min: Vec3::ZERO,
-            max: tank,
-            open_top: true,
-        })
-        .build()
-        .unwrap()
-}
+use sph_core::Simulation;
+use sph_wavelet::refine::install;
+use sph_wavelet::scenes::{dam_break_column as scene, no_event_config};
 
 fn time(sim: &mut Simulation, steps: usize) -> f64 {
     for _ in 0..2 {
@@ -58,17 +32,7 @@ fn main() {
     let mut plain = scene(n);
     let tp = time(&mut plain, steps);
     let mut adaptive = scene(n);
-    install(
-        &mut adaptive,
-        AdaptivityConfig {
-            energy_split: EnergyThreshold::Absolute(1e30),
-            energy_merge: EnergyThreshold::Absolute(0.0),
-            dist_split: 0.0,
-            dist_merge: 0.05,
-            ..AdaptivityConfig::default()
-        },
-    )
-    .unwrap();
+    install(&mut adaptive, no_event_config()).unwrap();
     let ta = time(&mut adaptive, steps);
     let share = |names: &[&str]| {
         let t = adaptive.timings();

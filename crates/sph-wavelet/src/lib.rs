@@ -8,11 +8,13 @@
 //! - [`criterion`]: pure functions over a neighbourhood view;
 //! - [`refine`]: [`refine::AdaptivityConfig`] (validated plain data) and the passes
 //!   "surface detection", "distance field", "wavelet energy" and "split/merge", added to a
-//!   simulation by [`refine::install`].
+//!   simulation by [`refine::install`];
+//! - [`scenes`]: the timing scene of the overhead example and the `refine` benchmark.
 
 #![warn(missing_docs)]
 
 pub mod criterion;
 pub mod refine;
+pub mod scenes;
 
 pub use refine::{AdaptivityConfig, EnergyThreshold, install};

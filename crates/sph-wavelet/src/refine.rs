@@ -28,8 +28,8 @@ use crate::criterion::{
     DISTANCE_COLUMN, ENERGY_COLUMN, Neighborhood, SURFACE_COLUMN, SurfaceDetector, WaveletForm,
     detect_surface, distance_field, lists_for, wavelet_energy,
 };
-use sph_core::refine::{Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id};
 use rayon::prelude::*;
+use sph_core::refine::{Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id};
 use sph_core::{
     Layer, Particles, Pass, PassOutcome, Real, Simulation, Stage, StepContext, StepError,
 };
@@ -434,10 +434,12 @@ impl SplitMergePass {
             return busy;
         }
         let at = index_by_id(p);
-        let ids = self
-            .blends
-            .iter()
-            .flat_map(|b| b.donors.iter().map(|d| d.0).chain(b.receivers.iter().copied()));
+        let ids = self.blends.iter().flat_map(|b| {
+            b.donors
+                .iter()
+                .map(|d| d.0)
+                .chain(b.receivers.iter().copied())
+        });
         for id in ids {
             if let Some(&k) = at.get(id.0 as usize).filter(|&&k| k != u32::MAX) {
                 busy[k as usize] = true;

@@ -194,12 +194,18 @@ fn split_block(radius: Real, blend_steps: u32) -> (usize, Real, Real, Real) {
         merges: vec![],
     };
     let (mut first, mut peak) = (None, 0.0 as Real);
-    let (m0, p0) = (sim.particles().total_mass(), sim.particles().total_momentum());
+    let (m0, p0) = (
+        sim.particles().total_mass(),
+        sim.particles().total_momentum(),
+    );
     for _ in 0..60 {
         apply_events(sim.particles_mut(), &d, &events, &settings, &mut blends);
         events = Events::default();
         settings.step += 1;
-        let (m, mom) = (sim.particles().total_mass(), sim.particles().total_momentum());
+        let (m, mom) = (
+            sim.particles().total_mass(),
+            sim.particles().total_momentum(),
+        );
         assert!((m - m0).abs() <= 1e-13 * m0, "mass {m} vs {m0}");
         assert!((mom - p0).length() <= 1e-13 * m0, "momentum {mom} vs {p0}");
         sim.step().unwrap();
@@ -325,8 +331,8 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
                 false
             }
         });
-        for i in 0..p.len() {
-            if p.layer[i] == Layer::Large && birth[i] == step {
+        for (i, _) in birth.iter().enumerate().filter(|(_, b)| **b == step) {
+            if p.layer[i] == Layer::Large {
                 merged.insert(p.id[i].0, (step, p.mass[i]));
             }
         }
