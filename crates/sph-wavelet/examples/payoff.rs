@@ -2,8 +2,9 @@
 //! adaptive run whose Small particles have the resolution of a uniform fine run should get
 //! the surge front within 1.5 x the fine run's error in at most half its wall time.
 //!
-//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max]`
-//! (default 10 Large particles across the column, `T = t sqrt(2g/a) <= 3`).
+//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max] [energy]`
+//! (default 10 Large particles across the column, `T = t sqrt(2g/a) <= 3`; `energy` 0 splits
+//! by the distance to the surface only, 1 (default) also above the 90th energy percentile).
 //!
 //! - coarse: Large only, spacing `s_L = a / across`;
 //! - fine: uniform at the Small spacing `s_L / cbrt(n)`; with `n = 8` children per split
@@ -89,15 +90,17 @@ fn main() {
     let mut rows = vec![run("coarse", build(coarse.clone(), s_l), t_max)];
     rows.push(run("fine", build(fine, s_s), t_max));
     let mut sim = build(coarse, s_s);
-    install(
-        &mut sim,
-        AdaptivityConfig {
-            dist_split: 2.0 * s_l,
-            dist_merge: 4.0 * s_l,
-            ..AdaptivityConfig::default()
-        },
-    )
-    .expect("valid adaptivity");
+    let by_energy = args.get(2).is_none_or(|e| *e != 0.0);
+    let mut config = AdaptivityConfig {
+        dist_split: 2.0 * s_l,
+        dist_merge: 4.0 * s_l,
+        ..AdaptivityConfig::default()
+    };
+    if !by_energy {
+        config.energy_split = sph_wavelet::EnergyThreshold::Absolute(1e30);
+        config.energy_merge = sph_wavelet::EnergyThreshold::Absolute(1e29);
+    }
+    install(&mut sim, config).expect("valid adaptivity");
     rows.push(run("adaptive", sim, t_max));
     println!(
         "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads",

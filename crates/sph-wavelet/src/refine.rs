@@ -18,6 +18,18 @@
 //! particle can satisfy both rules, and a particle created by an event may not take part in
 //! another one for `min_age` steps.
 //!
+//! **Blending.** Events hand the mass over in `blend_steps` stages (temporal blending, Orthmann
+//! & Kolb 2012; [`sph_core::refine::Blend`]): the density spike of an instantaneous split of a
+//! block at rest (max |rho/rho0 - 1| 0.23) drops to 0.086 with the default 20 stages (test
+//! `density_disturbance_of_a_split_is_damped_by_mass_blending`). Particles of a blend in
+//! progress take part in no other event; the pass runs every step while blends are pending.
+//!
+//! **Whole-neighbourhood merging** (`merge_whole_neighborhood`, default on): a Small particle
+//! is mergeable only when every Small neighbour within `h_L` is mergeable too. Merging one
+//! particle at a time among Small ones re-split 99.5 % of the merged particles within 100
+//! steps in a steady flow; with the rule the churn falls ~90-fold (test
+//! `hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow`).
+//!
 //! **Merge groups** are formed greedily in store order (which is deterministic: the Morton
 //! order of the step): an unclaimed mergeable Small particle takes its `n - 1` nearest
 //! unclaimed mergeable Small neighbours within `h_S` (ties broken by id); a particle that
