@@ -405,7 +405,12 @@ impl Simulation {
             });
         }
         let rho_max = self.params.fluid.rest_density * (1.0 + self.params.max_compression);
-        if let Some(i) = self.particles.density.par_iter().position_first(|r| *r > rho_max) {
+        if let Some(i) = self
+            .particles
+            .density
+            .par_iter()
+            .position_first(|r| *r > rho_max)
+        {
             return Err(StepError::Overcompressed {
                 id: self.particles.id[i],
                 compression: self.particles.density[i] / self.params.fluid.rest_density - 1.0,

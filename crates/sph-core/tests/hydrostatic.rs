@@ -33,7 +33,11 @@ fn measure(sim: &Simulation, depth: Real, pick: impl Fn(usize) -> bool) -> Measu
     Measured {
         rms_pressure: (err.iter().map(|e| e * e).sum::<Real>() / n).sqrt(),
         bias: err.iter().sum::<Real>() / n,
-        mean_density_error: idx.iter().map(|&i| (p.density[i] / rho0 - 1.0).abs()).sum::<Real>() / n,
+        mean_density_error: idx
+            .iter()
+            .map(|&i| (p.density[i] / rho0 - 1.0).abs())
+            .sum::<Real>()
+            / n,
         max_speed: idx.iter().map(|&i| p.v[i].length()).fold(0.0, Real::max),
     }
 }
@@ -60,8 +64,16 @@ fn still_tank_matches_hydrostatic_pressure() {
     let m = measure(&sim, DEPTH, |_| true);
     let vref = DEPTH.sqrt();
     report("uniform tank", &sim, &m, vref);
-    assert!(m.rms_pressure < 0.02, "RMS pressure error {}", m.rms_pressure);
-    assert!(m.mean_density_error < 0.01, "mean density error {}", m.mean_density_error);
+    assert!(
+        m.rms_pressure < 0.02,
+        "RMS pressure error {}",
+        m.rms_pressure
+    );
+    assert!(
+        m.mean_density_error < 0.01,
+        "mean density error {}",
+        m.mean_density_error
+    );
     assert!(m.max_speed < 0.01 * vref, "spurious speed {}", m.max_speed);
 }
 
@@ -75,18 +87,29 @@ fn two_layer_tank_matches_hydrostatic_pressure() {
     let all = measure(&sim, DEPTH, |_| true);
     report("two-layer tank", &sim, &all, vref);
     let p = sim.particles();
-    let interface = p
-        .x
-        .iter()
-        .zip(&p.layer)
-        .filter(|(_, l)| **l == Layer::Large)
-        .map(|(x, _)| x.z)
-        .fold(Real::MAX, Real::min);
+    let interface =
+        p.x.iter()
+            .zip(&p.layer)
+            .filter(|(_, l)| **l == Layer::Large)
+            .map(|(x, _)| x.z)
+            .fold(Real::MAX, Real::min);
     let band = 2.0 * sim.layers().support[0];
     let near = measure(&sim, DEPTH, |i| (p.x[i].z - interface).abs() < band);
     report("  within two supports of the interface", &sim, &near, vref);
-    assert!(all.rms_pressure < 0.03, "RMS pressure error {}", all.rms_pressure);
-    assert!(near.rms_pressure < 0.03, "RMS pressure error at the interface {}", near.rms_pressure);
-    assert!(all.max_speed < 0.01 * vref, "spurious speed {}", all.max_speed);
+    assert!(
+        all.rms_pressure < 0.03,
+        "RMS pressure error {}",
+        all.rms_pressure
+    );
+    assert!(
+        near.rms_pressure < 0.03,
+        "RMS pressure error at the interface {}",
+        near.rms_pressure
+    );
+    assert!(
+        all.max_speed < 0.01 * vref,
+        "spurious speed {}",
+        all.max_speed
+    );
     assert_eq!(p.count_per_layer().iter().sum::<usize>(), p.len());
 }

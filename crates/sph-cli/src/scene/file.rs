@@ -335,6 +335,10 @@ pub struct AdaptivityFile {
     pub min_age: Option<u32>,
     /// Refine every this many steps (default 1).
     pub interval: Option<u32>,
+    /// Steps over which an event hands its mass over (default 20; 1 = instantaneous).
+    pub blend_steps: Option<u32>,
+    /// Merge only when every Small neighbour may merge too (default true).
+    pub merge_whole_neighborhood: Option<bool>,
     /// Children per split (default 3).
     pub split_count: Option<u32>,
 }

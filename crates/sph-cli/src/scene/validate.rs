@@ -658,6 +658,10 @@ fn adaptivity_config(a: &AdaptivityFile, seed: u64) -> (AdaptivityConfig, u32) {
         },
         min_age: a.min_age.unwrap_or(d.min_age),
         interval: a.interval.unwrap_or(d.interval),
+        blend_steps: a.blend_steps.unwrap_or(d.blend_steps),
+        merge_whole_neighborhood: a
+            .merge_whole_neighborhood
+            .unwrap_or(d.merge_whole_neighborhood),
         seed,
     };
     (config, a.split_count.unwrap_or(3))

@@ -92,7 +92,13 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
         max: Vec3::new(width, slab, depth * 1.4),
         open_top: true,
     });
-    let block = |min: Vec3, max: Vec3, layer| FluidBlock { min, max, layer, velocity: Vec3::ZERO, material: 0 };
+    let block = |min: Vec3, max: Vec3, layer| FluidBlock {
+        min,
+        max,
+        layer,
+        velocity: Vec3::ZERO,
+        material: 0,
+    };
     if small_below {
         // Whole Small rows fill the lower half; Large rows the rest, touching. The slab is a
         // whole number of Small spacings too only approximately, so the Small block spans it.
@@ -100,14 +106,22 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
         let small_top = (0.5 * depth / ss).round() * ss;
         let large_rows = ((depth - small_top) / spacing).round();
         b = b
-            .fluid_block(block(Vec3::ZERO, Vec3::new(width, slab, small_top), Layer::Small))
+            .fluid_block(block(
+                Vec3::ZERO,
+                Vec3::new(width, slab, small_top),
+                Layer::Small,
+            ))
             .fluid_block(block(
                 Vec3::new(0.0, 0.0, small_top),
                 Vec3::new(width, slab, small_top + large_rows * spacing),
                 Layer::Large,
             ));
     } else {
-        b = b.fluid_block(block(Vec3::ZERO, Vec3::new(width, slab, depth), Layer::Large));
+        b = b.fluid_block(block(
+            Vec3::ZERO,
+            Vec3::new(width, slab, depth),
+            Layer::Large,
+        ));
     }
     b.build().unwrap()
 }
