@@ -296,35 +296,26 @@ impl Simulation {
             self.particles.permute(self.grid.order());
             self.grid.points_reordered();
         }
-        let support = self.layers.support;
+        // One walk over the stencil cells collects the fluid and the wall neighbours; the
+        // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
-        self.neighbors = NeighborLists::build(
+        let (nb, bnb) = NeighborLists::build_with_static(
             &self.grid,
             x,
-            |i| support[layer[i].index()],
-            x,
-            |j| support[layer[j].index()],
-            true,
-        );
-        // Boundary radius 0: a pair is listed when it is within the fluid particle's support.
-        // With no boundary particles this gives one empty list per fluid particle.
-        self.boundary_neighbors = NeighborLists::build(
+            |i| layer[i].index(),
+            &self.layers.support,
             &self.boundary_grid,
-            x,
-            |i| support[layer[i].index()],
             &self.boundary.x,
-            |_| 0.0,
-            false,
         );
+        self.neighbors = nb;
+        self.boundary_neighbors = bnb;
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
-            self.wall_to_fluid = NeighborLists::build(
+            self.wall_to_fluid = self.boundary_neighbors.transpose(
+                self.boundary.len(),
                 &self.grid,
-                &self.boundary.x,
-                |_| 0.0,
                 x,
-                |j| support[layer[j].index()],
-                false,
+                &self.boundary.x,
             );
         }
         self.timings

@@ -27,12 +27,15 @@ pub struct NeighborGrid {
     origin: Vec3,
     inv_cell: Vec3,
     dims: [u32; 3],
-    /// Point indices sorted by (Morton code of their cell, index).
+    /// Point indices sorted by (Morton code of their cell, index): within a cell, points are
+    /// in ascending index order (a counting sort, stable by index).
     order: Vec<u32>,
-    /// Morton code of each point's cell, indexed like `order`.
-    keys: Vec<(u64, u32)>,
     /// `(start, count)` into `order` for each cell, by linear cell index.
     cells: Vec<(u32, u32)>,
+    /// Linear indices of the non-empty cells, in Morton order.
+    occupied: Vec<u32>,
+    /// Scratch: linear cell of each point, by point index.
+    point_cell: Vec<u32>,
 }
 
 /// Reason a grid cannot be built.
@@ -110,8 +113,9 @@ impl NeighborGrid {
             inv_cell,
             dims,
             order: Vec::new(),
-            keys: Vec::new(),
             cells: vec![(0, 0); total as usize],
+            occupied: Vec::new(),
+            point_cell: Vec::new(),
         })
     }
 
@@ -143,43 +147,60 @@ impl NeighborGrid {
     }
 
     /// Rebuilds the cell table for `x`.
+    ///
+    /// A counting sort by cell: the points of a cell are in ascending index order and the
+    /// non-empty cells in Morton order, which is the order of sorting `(Morton code, index)`,
+    /// in `O(n + m log m)` for `m` non-empty cells. Only the previously occupied cells are
+    /// cleared, so the cost does not grow with the size of the dense cell table.
     pub fn update(&mut self, x: &[Vec3]) {
         let n = x.len();
-        let mut keys = std::mem::take(&mut self.keys);
-        keys.clear();
-        keys.par_extend(
-            x.par_iter()
-                .enumerate()
-                .map(|(i, &p)| (morton::encode(self.cell_of(p)), i as u32)),
-        );
-        keys.par_sort_unstable();
-        self.keys = keys;
+        for &c in &self.occupied {
+            self.cells[c as usize] = (0, 0);
+        }
+        self.occupied.clear();
+        let mut point_cell = std::mem::take(&mut self.point_cell);
+        point_cell.clear();
+        point_cell.par_extend(x.par_iter().map(|&p| self.linear(self.cell_of(p)) as u32));
+        for &c in &point_cell {
+            let e = &mut self.cells[c as usize].1;
+            if *e == 0 {
+                self.occupied.push(c);
+            }
+            *e += 1;
+        }
+        let [dx, dy, _] = self.dims;
+        let (dx, dy) = (dx as usize, dy as usize);
+        self.occupied.par_sort_unstable_by_key(|&c| {
+            let c = c as usize;
+            morton::encode([
+                (c % dx) as u32,
+                ((c / dx) % dy) as u32,
+                (c / (dx * dy)) as u32,
+            ])
+        });
+        // Cell starts in Morton order; the counts restart at 0 and count the scatter below.
+        let mut start = 0u32;
+        for &c in &self.occupied {
+            let e = &mut self.cells[c as usize];
+            let count = e.1;
+            *e = (start, 0);
+            start += count;
+        }
         self.order.clear();
-        self.order.par_extend(self.keys.par_iter().map(|k| k.1));
-        self.fill_cells(x);
-        debug_assert_eq!(self.order.len(), n);
+        self.order.resize(n, 0);
+        for (i, &c) in point_cell.iter().enumerate() {
+            let e = &mut self.cells[c as usize];
+            self.order[(e.0 + e.1) as usize] = i as u32;
+            e.1 += 1;
+        }
+        self.point_cell = point_cell;
     }
 
     /// Tells the grid that the points were just reordered by [`NeighborGrid::order`]: point
     /// `k` is now the one that was `order[k]`. The cell table stays valid.
     pub fn points_reordered(&mut self) {
-        for (k, (o, key)) in self.order.iter_mut().zip(self.keys.iter_mut()).enumerate() {
+        for (k, o) in self.order.iter_mut().enumerate() {
             *o = k as u32;
-            key.1 = k as u32;
-        }
-    }
-
-    fn fill_cells(&mut self, x: &[Vec3]) {
-        self.cells.par_iter_mut().for_each(|c| *c = (0, 0));
-        let mut k = 0usize;
-        while k < self.order.len() {
-            let key = self.keys[k].0;
-            let start = k;
-            while k < self.order.len() && self.keys[k].0 == key {
-                k += 1;
-            }
-            let cell = self.linear(self.cell_of(x[self.order[start] as usize]));
-            self.cells[cell] = (start as u32, (k - start) as u32);
         }
     }
 
@@ -192,21 +213,69 @@ impl NeighborGrid {
     /// (stencil cells z-major, then the points of a cell in grid order).
     #[inline]
     pub fn for_each_candidate(&self, x: Vec3, mut f: impl FnMut(u32)) {
+        let st = self.stencil(x);
+        for &c in st.cells() {
+            for &j in self.cell_points(c) {
+                f(j);
+            }
+        }
+    }
+
+    /// The linear indices of the cells around position `x`, in the visiting order of
+    /// [`NeighborGrid::for_each_candidate`] (z-major; along a periodic axis `c-1, c, c+1`
+    /// wrapped, without repeats).
+    #[inline]
+    pub fn stencil(&self, x: Vec3) -> Stencil {
         let c = self.cell_of(x);
         let (nz, cz) = self.axis_stencil(c, 2);
         let (ny, cy) = self.axis_stencil(c, 1);
         let (nx, cx) = self.axis_stencil(c, 0);
+        let mut out = Stencil {
+            cells: [0; 27],
+            len: 0,
+        };
         for &z in &cz[..nz] {
             for &y in &cy[..ny] {
-                let row = self.dims[0] as usize * (y as usize + self.dims[1] as usize * z as usize);
+                let row = self.dims[0] * (y + self.dims[1] * z);
                 for &xc in &cx[..nx] {
-                    let (start, count) = self.cells[row + xc as usize];
-                    for &j in &self.order[start as usize..(start + count) as usize] {
-                        f(j);
-                    }
+                    out.cells[out.len] = row + xc;
+                    out.len += 1;
                 }
             }
         }
+        out
+    }
+
+    /// The points of the cell with linear index `cell`, in grid order.
+    #[inline]
+    pub fn cell_points(&self, cell: u32) -> &[u32] {
+        let (start, count) = self.cells[cell as usize];
+        &self.order[start as usize..(start + count) as usize]
+    }
+
+    /// Whether `other` has the same cells (origin, edge, dims, periodicity), so that linear
+    /// cell indices of one are valid in the other.
+    pub fn same_cells(&self, other: &NeighborGrid) -> bool {
+        self.domain == other.domain && self.inv_cell == other.inv_cell && self.dims == other.dims
+    }
+
+    /// A key that orders the points seen from a query in cell `query` as
+    /// [`NeighborGrid::for_each_candidate`] visits their cells: points in cell `cell` come
+    /// before points in any cell with a larger key. Ties (one cell) are in index order.
+    #[inline]
+    pub fn visit_key(&self, query: [u32; 3], cell: [u32; 3]) -> u64 {
+        let mut key = 0u64;
+        for k in (0..3).rev() {
+            let d = self.dims[k];
+            let p = if self.domain.periodic[k] {
+                // Position in the wrapped list c-1, c, c+1 (d >= 2 on a periodic axis).
+                (cell[k] + d + 1 - query[k]) % d
+            } else {
+                cell[k]
+            };
+            key = (key << 21) | p as u64;
+        }
+        key
     }
 
     /// The distinct neighbouring coordinates of cell `c` along axis `k`.
@@ -237,6 +306,22 @@ impl NeighborGrid {
 
     /// Bytes held by the grid.
     pub fn memory_bytes(&self) -> usize {
-        self.order.capacity() * 4 + self.keys.capacity() * 16 + self.cells.capacity() * 8
+        (self.order.capacity() + self.occupied.capacity() + self.point_cell.capacity()) * 4
+            + self.cells.capacity() * 8
+    }
+}
+
+/// The cells around a position, from [`NeighborGrid::stencil`].
+#[derive(Clone, Copy, Debug)]
+pub struct Stencil {
+    cells: [u32; 27],
+    len: usize,
+}
+
+impl Stencil {
+    /// Linear cell indices in visiting order.
+    #[inline]
+    pub fn cells(&self) -> &[u32] {
+        &self.cells[..self.len]
     }
 }

@@ -1,6 +1,7 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
+use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -16,6 +17,20 @@ pub struct NeighborLists {
     indices: Vec<u32>,
 }
 
+/// `xi - xj`, by minimum image only when the domain has a periodic axis: callers pick the
+/// variant once per pass (`PERIODIC`), so the non-periodic pair loop has no branch on it.
+#[inline(always)]
+fn sep<const PERIODIC: bool>(domain: &Domain, xi: Vec3, xj: Vec3) -> Vec3 {
+    if PERIODIC {
+        domain.separation(xi, xj)
+    } else {
+        xi - xj
+    }
+}
+
+/// Per-block results: list lengths and concatenated indices.
+type Block = (Vec<u32>, Vec<u32>);
+
 impl NeighborLists {
     /// Builds lists of `queries` against the points in `grid` (whose positions are `targets`).
     ///
@@ -30,9 +45,38 @@ impl NeighborLists {
         target_radius: impl Fn(usize) -> Real + Sync,
         exclude_self: bool,
     ) -> Self {
+        if grid.domain().periodic != [false; 3] {
+            Self::build_impl::<true>(
+                grid,
+                queries,
+                query_radius,
+                targets,
+                target_radius,
+                exclude_self,
+            )
+        } else {
+            Self::build_impl::<false>(
+                grid,
+                queries,
+                query_radius,
+                targets,
+                target_radius,
+                exclude_self,
+            )
+        }
+    }
+
+    fn build_impl<const PERIODIC: bool>(
+        grid: &NeighborGrid,
+        queries: &[Vec3],
+        query_radius: impl Fn(usize) -> Real + Sync,
+        targets: &[Vec3],
+        target_radius: impl Fn(usize) -> Real + Sync,
+        exclude_self: bool,
+    ) -> Self {
         let domain = *grid.domain();
         let n = queries.len();
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+        let blocks: Vec<Block> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|b| {
                 let range = b * BLOCK..((b + 1) * BLOCK).min(n);
@@ -47,7 +91,9 @@ impl NeighborLists {
                             return;
                         }
                         let r = ri.max(target_radius(j as usize));
-                        if domain.separation(xi, targets[j as usize]).length_squared() < r * r {
+                        if sep::<PERIODIC>(&domain, xi, targets[j as usize]).length_squared()
+                            < r * r
+                        {
                             idx.push(j);
                         }
                     });
@@ -56,18 +102,173 @@ impl NeighborLists {
                 (counts, idx)
             })
             .collect();
-        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+        Self::assemble(n, blocks)
+    }
+
+    /// The lists of [`NeighborLists::build`] for a point set against itself (`exclude_self`)
+    /// and against a second, static point set, from one walk over the stencil cells.
+    ///
+    /// Point `i` has radius class `class(i)` with radius `radius[class(i)]`; a pair `(i, j)`
+    /// of the set is listed when `|x_i - x_j| < max(r_i, r_j)`, a pair `(i, b)` with a static
+    /// point when `|x_i - x_b| < r_i` (static points have radius 0). Both grids must have the
+    /// same cells ([`NeighborGrid::same_cells`]). The result equals two calls of `build`,
+    /// index for index.
+    pub fn build_with_static(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        assert!(grid.same_cells(static_grid), "grids with different cells");
+        if grid.domain().periodic != [false; 3] {
+            Self::build_with_static_impl::<true>(grid, x, class, radius, static_grid, static_x)
+        } else {
+            Self::build_with_static_impl::<false>(grid, x, class, radius, static_grid, static_x)
+        }
+    }
+
+    fn build_with_static_impl<const PERIODIC: bool>(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        let domain = *grid.domain();
+        let n = x.len();
+        let nc = radius.len();
+        // Squared pair radii `max(r_a, r_b)^2`, computed as `build` does (`r * r`).
+        let mut r2 = vec![0.0; nc * nc];
+        for a in 0..nc {
+            for b in 0..nc {
+                let r = radius[a].max(radius[b]);
+                r2[a * nc + b] = r * r;
+            }
+        }
+        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|blk| {
+                let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut idx = Vec::with_capacity(range.len() * 40);
+                let mut scounts = Vec::with_capacity(range.len());
+                let mut sidx = Vec::with_capacity(range.len() * 40);
+                for i in range {
+                    let xi = x[i];
+                    let ci = class(i);
+                    let ri = radius[ci].max(0.0);
+                    let rs2 = ri * ri;
+                    let row = &r2[ci * nc..(ci + 1) * nc];
+                    let (before, sbefore) = (idx.len(), sidx.len());
+                    let st = grid.stencil(xi);
+                    for &c in st.cells() {
+                        for &j in grid.cell_points(c) {
+                            let d2 = sep::<PERIODIC>(&domain, xi, x[j as usize]).length_squared();
+                            let lim = if single {
+                                row[0]
+                            } else {
+                                row[class(j as usize)]
+                            };
+                            if d2 < lim && j as usize != i {
+                                idx.push(j);
+                            }
+                        }
+                        for &b in static_grid.cell_points(c) {
+                            let d2 =
+                                sep::<PERIODIC>(&domain, xi, static_x[b as usize]).length_squared();
+                            if d2 < rs2 {
+                                sidx.push(b);
+                            }
+                        }
+                    }
+                    counts.push((idx.len() - before) as u32);
+                    scounts.push((sidx.len() - sbefore) as u32);
+                }
+                ((counts, idx), (scounts, sidx))
+            })
+            .collect();
+        let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
+        (Self::assemble(n, fluid), Self::assemble(n, stat))
+    }
+
+    /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
+    /// `b`, in the order in which [`NeighborLists::build`] with queries `targets` and the
+    /// points of `query_grid` would list them (the lists must come from a symmetric radius
+    /// test, as `build_with_static`'s static lists; then the result equals that `build`).
+    /// `query_x` are the positions the query grid was last updated with.
+    pub fn transpose(
+        &self,
+        n_targets: usize,
+        query_grid: &NeighborGrid,
+        query_x: &[Vec3],
+        target_x: &[Vec3],
+    ) -> Self {
+        // Counting sort by target: each list in ascending query index.
+        let mut offsets = vec![0u32; n_targets + 1];
+        for &b in &self.indices {
+            offsets[b as usize + 1] += 1;
+        }
+        for b in 0..n_targets {
+            offsets[b + 1] += offsets[b];
+        }
+        let mut cursor = offsets.clone();
+        let mut indices = vec![0u32; self.indices.len()];
+        for i in 0..self.len() {
+            for &b in self.of(i) {
+                let c = &mut cursor[b as usize];
+                indices[*c as usize] = i as u32;
+                *c += 1;
+            }
+        }
+        // Then by the visiting order of the query cells seen from the target; within one
+        // cell the grid lists points in index order, which the counting sort kept.
+        let mut rest: &mut [u32] = &mut indices;
+        let mut segments = Vec::with_capacity(n_targets);
+        for b in 0..n_targets {
+            let (seg, tail) = rest.split_at_mut((offsets[b + 1] - offsets[b]) as usize);
+            segments.push(seg);
+            rest = tail;
+        }
+        segments.into_par_iter().enumerate().for_each(|(b, seg)| {
+            if seg.len() > 1 {
+                let qc = query_grid.cell_of(target_x[b]);
+                seg.sort_unstable_by_key(|&i| {
+                    (
+                        query_grid.visit_key(qc, query_grid.cell_of(query_x[i as usize])),
+                        i,
+                    )
+                });
+            }
+        });
+        Self { offsets, indices }
+    }
+
+    /// Concatenates per-block results in block order (thread-count independent).
+    fn assemble(n: usize, blocks: Vec<Block>) -> Self {
         let mut offsets = Vec::with_capacity(n + 1);
-        let mut indices = Vec::with_capacity(total);
         offsets.push(0u32);
-        for (counts, idx) in blocks {
-            let mut o = *offsets.last().unwrap();
-            for c in counts {
+        let mut o = 0u32;
+        for (counts, _) in &blocks {
+            for &c in counts {
                 o += c;
                 offsets.push(o);
             }
-            indices.extend_from_slice(&idx);
         }
+        let mut indices = vec![0u32; o as usize];
+        let mut rest: &mut [u32] = &mut indices;
+        let mut dst = Vec::with_capacity(blocks.len());
+        for (_, idx) in &blocks {
+            let (d, tail) = rest.split_at_mut(idx.len());
+            dst.push(d);
+            rest = tail;
+        }
+        dst.into_par_iter()
+            .zip(blocks.par_iter())
+            .for_each(|(d, (_, idx))| d.copy_from_slice(idx));
         Self { offsets, indices }
     }
 
@@ -232,4 +433,37 @@ mod tests {
     }
 
     use super::super::GridError;
+
+    /// `build_with_static` and `transpose` give exactly the lists (contents and order) of
+    /// separate `build` calls, with two radius classes, periodic or not.
+    fn check_fused(domain: Domain, seed: u64) {
+        let mut rng = Rng(seed);
+        let x: Vec<Vec3> = (0..900).map(|_| rng.vec(domain.min, domain.max)).collect();
+        let s: Vec<Vec3> = (0..700).map(|_| rng.vec(domain.min, domain.max)).collect();
+        let radius = [0.08, 0.08 / 3f64.cbrt()];
+        let class = |i: usize| usize::from(i % 3 == 1);
+        let mut grid = NeighborGrid::new(domain, 0.08).unwrap();
+        grid.update(&x);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let (f, b) = NeighborLists::build_with_static(&grid, &x, class, &radius, &sgrid, &s);
+        let rf = |i: usize| radius[class(i)];
+        let f0 = NeighborLists::build(&grid, &x, rf, &x, rf, true);
+        let b0 = NeighborLists::build(&sgrid, &x, rf, &s, |_| 0.0, false);
+        let w0 = NeighborLists::build(&grid, &s, |_| 0.0, &x, rf, false);
+        assert_eq!((&f.offsets, &f.indices), (&f0.offsets, &f0.indices));
+        assert_eq!((&b.offsets, &b.indices), (&b0.offsets, &b0.indices));
+        let w = b.transpose(s.len(), &grid, &x, &s);
+        assert_eq!((&w.offsets, &w.indices), (&w0.offsets, &w0.indices));
+        assert!(w.pair_count() > 1000);
+    }
+
+    #[test]
+    fn fused_and_transposed_lists_equal_separate_builds() {
+        check_fused(Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3)), 3);
+        check_fused(
+            Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.17, 0.3)).with_periodic([true, true, false]),
+            4,
+        );
+    }
 }
