@@ -20,6 +20,26 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     bnb: &NeighborLists,
     p: &mut Particles,
 ) {
+    // Static dispatch on periodicity and on "one layer only", so the pair loop has neither
+    // test; the arithmetic (and so every bit of the result) is the general form's.
+    let single = p.count_per_layer().contains(&0);
+    match (params.domain.is_periodic(), single) {
+        (false, true) => pass::<K, false, true>(k, params, eos, nb, boundary, bnb, p),
+        (false, false) => pass::<K, false, false>(k, params, eos, nb, boundary, bnb, p),
+        (true, true) => pass::<K, true, true>(k, params, eos, nb, boundary, bnb, p),
+        (true, false) => pass::<K, true, false>(k, params, eos, nb, boundary, bnb, p),
+    }
+}
+
+fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
+    k: &[K; 2],
+    params: &SimParams,
+    eos: &Tait,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+) {
     let (domain, rest_density) = (&params.domain, params.fluid.rest_density);
     let (x, mass, layer) = (&p.x, &p.mass, &p.layer);
     p.density
@@ -32,13 +52,17 @@ pub(crate) fn density_and_pressure<K: Kernel>(
             let mut sum = mass[i] * ki.w_zero();
             for &j in nb.of(i) {
                 let j = j as usize;
-                let r = domain.separation(xi, x[j]).length();
-                sum += mass[j] * 0.5 * (ki.w(r) + k[layer[j].index()].w(r));
+                let r = domain.separation_as::<PERIODIC>(xi, x[j]).length();
+                let wi = ki.w(r);
+                // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
+                let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
+                sum += mass[j] * 0.5 * (wi + wj);
             }
             let mut wall = 0.0;
             for &b in bnb.of(i) {
                 let b = b as usize;
-                wall += boundary.volume[b] * ki.w(domain.separation(xi, boundary.x[b]).length());
+                wall += boundary.volume[b]
+                    * ki.w(domain.separation_as::<PERIODIC>(xi, boundary.x[b]).length());
             }
             *rho = sum + rest_density * wall;
             *pr = eos.pressure(*rho);

@@ -51,6 +51,24 @@ impl Domain {
         d
     }
 
+    /// [`Domain::separation`] with the periodicity test hoisted out of the pair loop: a pass
+    /// checks [`Domain::is_periodic`] once and calls the matching variant. With `PERIODIC =
+    /// false` it is `xi - xj`, which is what `separation` returns for a non-periodic box.
+    #[inline(always)]
+    pub fn separation_as<const PERIODIC: bool>(&self, xi: Vec3, xj: Vec3) -> Vec3 {
+        if PERIODIC {
+            self.separation(xi, xj)
+        } else {
+            xi - xj
+        }
+    }
+
+    /// Whether any axis is periodic.
+    #[inline]
+    pub fn is_periodic(&self) -> bool {
+        self.periodic != [false; 3]
+    }
+
     /// Wraps a position into the box along periodic axes.
     #[inline]
     pub fn wrap(&self, mut x: Vec3) -> Vec3 {

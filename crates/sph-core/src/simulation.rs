@@ -67,6 +67,8 @@ pub struct Simulation {
     boundary_neighbors: NeighborLists,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
     wall_to_fluid: NeighborLists,
+    /// Scratch of the force pass: `p / rho^2` per particle.
+    p_over_rho2: Vec<Real>,
     forces: Vec<Box<dyn Force>>,
     passes: Vec<Box<dyn Pass>>,
     timings: PassTimings,
@@ -96,6 +98,7 @@ impl Simulation {
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
+            p_over_rho2: Vec::new(),
             forces: Vec::new(),
             passes: Vec::new(),
             timings: PassTimings::default(),
@@ -205,6 +208,7 @@ impl Simulation {
             + self.neighbors.memory_bytes()
             + self.boundary_neighbors.memory_bytes()
             + self.wall_to_fluid.memory_bytes()
+            + self.p_over_rho2.capacity() * std::mem::size_of::<Real>()
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).
@@ -300,14 +304,34 @@ impl Simulation {
         // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
-        let (nb, bnb) = NeighborLists::build_with_static(
-            &self.grid,
-            x,
-            |i| layer[i].index(),
-            &self.layers.support,
-            &self.boundary_grid,
-            &self.boundary.x,
-        );
+        let support = self.layers.support;
+        let (nb, bnb) = match self.particles.count_per_layer() {
+            // One layer present: one radius class, no per-candidate class lookup.
+            [_, 0] => NeighborLists::build_with_static(
+                &self.grid,
+                x,
+                |_| 0,
+                &support[..1],
+                &self.boundary_grid,
+                &self.boundary.x,
+            ),
+            [0, _] => NeighborLists::build_with_static(
+                &self.grid,
+                x,
+                |_| 0,
+                &support[1..],
+                &self.boundary_grid,
+                &self.boundary.x,
+            ),
+            _ => NeighborLists::build_with_static(
+                &self.grid,
+                x,
+                |i| layer[i].index(),
+                &support,
+                &self.boundary_grid,
+                &self.boundary.x,
+            ),
+        };
         self.neighbors = nb;
         self.boundary_neighbors = bnb;
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
@@ -395,7 +419,7 @@ impl Simulation {
         let t = Instant::now();
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles, &mut self.p_over_rho2);
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
         if !self.forces.is_empty() {

@@ -15,6 +15,10 @@ use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
+///
+/// `p_over_rho2` is scratch space for `p_i / rho_i^2`, computed once per particle instead of
+/// once per pair (the same division, so the same bits).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn internal_forces<K: Kernel>(
     k: &[K; 2],
     params: &SimParams,
@@ -23,6 +27,36 @@ pub(crate) fn internal_forces<K: Kernel>(
     boundary: &Boundary,
     bnb: &NeighborLists,
     p: &mut Particles,
+    p_over_rho2: &mut Vec<Real>,
+) {
+    p_over_rho2.clear();
+    p_over_rho2.par_extend(
+        p.pressure
+            .par_iter()
+            .zip(p.density.par_iter())
+            .map(|(&pr, &rho)| pr / (rho * rho)),
+    );
+    let q: &[Real] = p_over_rho2;
+    // Static dispatch on periodicity and on "one layer only" (see `density`).
+    let single = p.count_per_layer().contains(&0);
+    match (params.domain.is_periodic(), single) {
+        (false, true) => pass::<K, false, true>(k, params, gravity, nb, boundary, bnb, p, q),
+        (false, false) => pass::<K, false, false>(k, params, gravity, nb, boundary, bnb, p, q),
+        (true, true) => pass::<K, true, true>(k, params, gravity, nb, boundary, bnb, p, q),
+        (true, false) => pass::<K, true, false>(k, params, gravity, nb, boundary, bnb, p, q),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
+    k: &[K; 2],
+    params: &SimParams,
+    gravity: Vec3,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+    q: &[Real],
 ) {
     let domain: &Domain = &params.domain;
     let paper = params.form == TwoScaleForm::Paper;
@@ -36,25 +70,28 @@ pub(crate) fn internal_forces<K: Kernel>(
         f.rest_density,
         gravity,
     );
-    let (x, v, mass, rho, pres, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.pressure, &p.layer);
+    let (x, v, mass, rho, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.layer);
     p.a.par_iter_mut().enumerate().for_each(|(i, a)| {
         let ki = &k[layer[i].index()];
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
-        let pi = pres[i] / (rho_i * rho_i);
+        let pi = q[i];
         let hi = ki.support();
         let mut acc_p = Vec3::ZERO;
         let mut lap_v = Vec3::ZERO;
         for &j in nb.of(i) {
             let j = j as usize;
-            let kj = &k[layer[j].index()];
-            let xij = domain.separation(xi, x[j]);
+            // One layer: both kernels are the same instance, so kernel values are shared.
+            let kj = if SINGLE { ki } else { &k[layer[j].index()] };
+            let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
             let r = xij.length();
             if r <= 0.0 {
                 continue;
             }
-            let grad = xij * (0.5 * (ki.dw_dr(r) + kj.dw_dr(r)) / r);
+            let dwi = ki.dw_dr(r);
+            let dwj = if SINGLE { dwi } else { kj.dw_dr(r) };
+            let grad = xij * (0.5 * (dwi + dwj) / r);
             let m_pair = if paper { 0.5 * (mi + mass[j]) } else { mass[j] };
-            let pj = pres[j] / (rho[j] * rho[j]);
+            let pj = q[j];
             acc_p += pressure::pair(m_pair, pi, pj, grad);
             if alpha > 0.0 {
                 let h = 0.25 * (hi + kj.support());
@@ -76,12 +113,14 @@ pub(crate) fn internal_forces<K: Kernel>(
                 } else {
                     mass[j] / rho[j]
                 };
-                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, 0.5 * (ki.lap(r) + kj.lap(r)));
+                let li = ki.lap(r);
+                let lj = if SINGLE { li } else { kj.lap(r) };
+                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, 0.5 * (li + lj));
             }
         }
         for &b in bnb.of(i) {
             let b = b as usize;
-            let xib = domain.separation(xi, boundary.x[b]);
+            let xib = domain.separation_as::<PERIODIC>(xi, boundary.x[b]);
             let r = xib.length();
             if r <= 0.0 {
                 continue;

@@ -27,6 +27,8 @@ pub struct NeighborGrid {
     origin: Vec3,
     inv_cell: Vec3,
     dims: [u32; 3],
+    /// Whether `order` is the identity (the points were reordered by it since the last update).
+    identity: bool,
     /// Point indices sorted by (Morton code of their cell, index): within a cell, points are
     /// in ascending index order (a counting sort, stable by index).
     order: Vec<u32>,
@@ -112,6 +114,7 @@ impl NeighborGrid {
             origin: domain.min,
             inv_cell,
             dims,
+            identity: false,
             order: Vec::new(),
             cells: vec![(0, 0); total as usize],
             occupied: Vec::new(),
@@ -135,7 +138,9 @@ impl NeighborGrid {
         let c = (x - self.origin) * self.inv_cell;
         let mut out = [0u32; 3];
         for k in 0..3 {
-            out[k] = (c[k].floor().max(0.0) as u32).min(self.dims[k] - 1);
+            // `max(0) as u32` truncates a non-negative value, which is `floor` (and maps NaN
+            // to 0 as `floor().max(0.0)` did), without a libm call on baseline x86-64.
+            out[k] = (c[k].max(0.0) as u32).min(self.dims[k] - 1);
         }
         out
     }
@@ -194,6 +199,7 @@ impl NeighborGrid {
             e.1 += 1;
         }
         self.point_cell = point_cell;
+        self.identity = self.order.iter().enumerate().all(|(k, &o)| o as usize == k);
     }
 
     /// Tells the grid that the points were just reordered by [`NeighborGrid::order`]: point
@@ -202,6 +208,7 @@ impl NeighborGrid {
         for (k, o) in self.order.iter_mut().enumerate() {
             *o = k as u32;
         }
+        self.identity = true;
     }
 
     /// Point indices in Morton order of their cells.
@@ -227,6 +234,24 @@ impl NeighborGrid {
     #[inline]
     pub fn stencil(&self, x: Vec3) -> Stencil {
         let c = self.cell_of(x);
+        if !self.domain.is_periodic() {
+            let lo = c.map(|v| v.saturating_sub(1));
+            let hi = [0, 1, 2].map(|k| (c[k] + 1).min(self.dims[k] - 1));
+            let mut out = Stencil {
+                cells: [0; 27],
+                len: 0,
+            };
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    let row = self.dims[0] * (y + self.dims[1] * z);
+                    for xc in lo[0]..=hi[0] {
+                        out.cells[out.len] = row + xc;
+                        out.len += 1;
+                    }
+                }
+            }
+            return out;
+        }
         let (nz, cz) = self.axis_stencil(c, 2);
         let (ny, cy) = self.axis_stencil(c, 1);
         let (nx, cx) = self.axis_stencil(c, 0);
@@ -251,6 +276,20 @@ impl NeighborGrid {
     pub fn cell_points(&self, cell: u32) -> &[u32] {
         let (start, count) = self.cells[cell as usize];
         &self.order[start as usize..(start + count) as usize]
+    }
+
+    /// The positions in [`NeighborGrid::order`] of the points of cell `cell`.
+    #[inline]
+    pub fn cell_span(&self, cell: u32) -> std::ops::Range<usize> {
+        let (start, count) = self.cells[cell as usize];
+        start as usize..(start + count) as usize
+    }
+
+    /// Whether [`NeighborGrid::order`] is the identity, so a cell's points are the indices of
+    /// its [`NeighborGrid::cell_span`].
+    #[inline]
+    pub fn order_is_identity(&self) -> bool {
+        self.identity
     }
 
     /// Whether `other` has the same cells (origin, edge, dims, periodicity), so that linear

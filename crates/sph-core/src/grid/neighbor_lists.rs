@@ -17,15 +17,9 @@ pub struct NeighborLists {
     indices: Vec<u32>,
 }
 
-/// `xi - xj`, by minimum image only when the domain has a periodic axis: callers pick the
-/// variant once per pass (`PERIODIC`), so the non-periodic pair loop has no branch on it.
 #[inline(always)]
 fn sep<const PERIODIC: bool>(domain: &Domain, xi: Vec3, xj: Vec3) -> Vec3 {
-    if PERIODIC {
-        domain.separation(xi, xj)
-    } else {
-        xi - xj
-    }
+    domain.separation_as::<PERIODIC>(xi, xj)
 }
 
 /// Per-block results: list lengths and concatenated indices.
@@ -149,6 +143,8 @@ impl NeighborLists {
             }
         }
         let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let identity = grid.order_is_identity();
+        let order = grid.order();
         let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|blk| {
@@ -166,15 +162,29 @@ impl NeighborLists {
                     let (before, sbefore) = (idx.len(), sidx.len());
                     let st = grid.stencil(xi);
                     for &c in st.cells() {
-                        for &j in grid.cell_points(c) {
-                            let d2 = sep::<PERIODIC>(&domain, xi, x[j as usize]).length_squared();
-                            let lim = if single {
-                                row[0]
-                            } else {
-                                row[class(j as usize)]
-                            };
-                            if d2 < lim && j as usize != i {
-                                idx.push(j);
+                        let span = grid.cell_span(c);
+                        if identity {
+                            // Points stored in grid order: a cell is a contiguous index range.
+                            for (j, &xj) in x[span.clone()].iter().enumerate() {
+                                let j = j + span.start;
+                                let d2 = sep::<PERIODIC>(&domain, xi, xj).length_squared();
+                                let lim = if single { row[0] } else { row[class(j)] };
+                                if d2 < lim && j != i {
+                                    idx.push(j as u32);
+                                }
+                            }
+                        } else {
+                            for &j in &order[span] {
+                                let d2 =
+                                    sep::<PERIODIC>(&domain, xi, x[j as usize]).length_squared();
+                                let lim = if single {
+                                    row[0]
+                                } else {
+                                    row[class(j as usize)]
+                                };
+                                if d2 < lim && j as usize != i {
+                                    idx.push(j);
+                                }
                             }
                         }
                         for &b in static_grid.cell_points(c) {
