@@ -346,6 +346,61 @@ impl Simulation {
             .record(pass_names::NEIGHBOR_SEARCH, t.elapsed());
     }
 
+    /// Density and pressure (eqs 4, 13), and the Adami wall pressure where configured.
+    fn density_pass(&mut self) {
+        let t = Instant::now();
+        let eos = Tait::new(&self.params.fluid);
+        let layers = self.layers;
+        let kernel = self.params.kernel;
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            density_and_pressure(&k, &self.params, &eos,
+                &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+        });
+        self.timings.record(pass_names::DENSITY, t.elapsed());
+        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            let t = Instant::now();
+            let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
+            with_kernel!(kernel, K => {
+                let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity_at(self.time), clamp, &self.wall_to_fluid, &self.particles);
+            });
+            self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
+        }
+    }
+
+    /// Pressure, viscosity and gravity (eqs 14, 15) into `a`.
+    fn force_pass(&mut self) {
+        let t = Instant::now();
+        let layers = self.layers;
+        let kernel = self.params.kernel;
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles, &mut self.p_over_rho2);
+        });
+        self.timings.record(pass_names::FORCES, t.elapsed());
+    }
+
+    /// Benchmark hook: the neighbour search of a step (grid update, the Morton re-sort when
+    /// the step count is due, the lists) on the current state, without stepping. For the
+    /// per-pass benchmarks of `sph-benches`; a simulation is advanced only by
+    /// [`Simulation::step`].
+    pub fn bench_neighbor_search(&mut self) {
+        self.neighbor_search();
+    }
+
+    /// Benchmark hook: the density and pressure pass (and the wall pressure) on the current
+    /// state and the lists of the last neighbour search, without stepping.
+    pub fn bench_density(&mut self) {
+        self.density_pass();
+    }
+
+    /// Benchmark hook: the pressure + viscosity + gravity pass on the current state, densities
+    /// and lists, without stepping (the accelerations are overwritten).
+    pub fn bench_forces(&mut self) {
+        self.force_pass();
+    }
+
     fn run_passes(&mut self, stage: Stage, dt: Real) -> Result<PassOutcome, StepError> {
         let mut outcome = PassOutcome::default();
         let mut lists_valid = true;
@@ -381,26 +436,8 @@ impl Simulation {
         self.neighbor_search();
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
-        // Density and pressure (eqs 4, 13).
-        let t = Instant::now();
-        let eos = Tait::new(&self.params.fluid);
-        let layers = self.layers;
-        let kernel = self.params.kernel;
-        with_kernel!(kernel, K => {
-            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            density_and_pressure(&k, &self.params, &eos,
-                &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
-        });
-        self.timings.record(pass_names::DENSITY, t.elapsed());
-        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
-            let t = Instant::now();
-            let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
-            with_kernel!(kernel, K => {
-                let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity_at(self.time), clamp, &self.wall_to_fluid, &self.particles);
-            });
-            self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
-        }
+        // Density and pressure (eqs 4, 13), then the wall pressure.
+        self.density_pass();
         if let Some(i) = self
             .particles
             .density
@@ -416,12 +453,7 @@ impl Simulation {
         }
 
         // Forces (eqs 14, 15, gravity), then the configured extra forces.
-        let t = Instant::now();
-        with_kernel!(kernel, K => {
-            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles, &mut self.p_over_rho2);
-        });
-        self.timings.record(pass_names::FORCES, t.elapsed());
+        self.force_pass();
         if !self.forces.is_empty() {
             let mut acc = std::mem::take(&mut self.particles.a);
             let ctx = StepContext {
