@@ -16,10 +16,19 @@ fn main() {
     let steps = args.get(1).copied().unwrap_or(50);
     let warmup = args.get(2).copied().unwrap_or(5);
     let mut sim = dam_break(across);
+    // SKIN: Verlet skin as a fraction of the support (0 or unset: lists every step).
+    let skin: f64 = std::env::var("SKIN")
+        .ok()
+        .map_or(0.0, |s| s.parse().expect("SKIN"));
+    if skin > 0.0 {
+        let h = sim.layers().support[0];
+        sim.set_neighbor_skin(skin * h).expect("valid skin");
+    }
     for _ in 0..warmup {
         sim.step().expect("stable");
     }
     sim.reset_timings();
+    let rebuilds0 = sim.neighbor_rebuilds();
     let cpu0 = cpu_ns();
     let t = Instant::now();
     for _ in 0..steps {
@@ -30,8 +39,9 @@ fn main() {
     let n = sim.particles().len();
     let nb = sim.boundary().len();
     println!(
-        "fluid {n}, boundary {nb}, threads {}, {steps} steps after {warmup}",
-        rayon::current_num_threads()
+        "fluid {n}, boundary {nb}, threads {}, {steps} steps after {warmup}, skin {skin} h, {} list rebuilds",
+        rayon::current_num_threads(),
+        sim.neighbor_rebuilds() - rebuilds0
     );
     print!("{}", sim.timings().table());
     println!(

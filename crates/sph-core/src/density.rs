@@ -50,9 +50,22 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             let ki = &k[layer[i].index()];
             let xi = x[i];
             let mut sum = mass[i] * ki.w_zero();
+            let hi = ki.support();
+            let hi2 = hi * hi;
             for &j in nb.of(i) {
                 let j = j as usize;
-                let r = domain.separation_as::<PERIODIC>(xi, x[j]).length();
+                let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
+                // Out of range (superset lists with a skin): the term is exactly zero.
+                let lim = if SINGLE {
+                    hi2
+                } else {
+                    let h = hi.max(k[layer[j].index()].support());
+                    h * h
+                };
+                if d2 >= lim {
+                    continue;
+                }
+                let r = d2.sqrt();
                 let wi = ki.w(r);
                 // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
                 let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
@@ -61,8 +74,13 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             let mut wall = 0.0;
             for &b in bnb.of(i) {
                 let b = b as usize;
-                wall += boundary.volume[b]
-                    * ki.w(domain.separation_as::<PERIODIC>(xi, boundary.x[b]).length());
+                let d2 = domain
+                    .separation_as::<PERIODIC>(xi, boundary.x[b])
+                    .length_squared();
+                if d2 >= hi2 {
+                    continue;
+                }
+                wall += boundary.volume[b] * ki.w(d2.sqrt());
             }
             *rho = sum + rest_density * wall;
             *pr = eos.pressure(*rho);

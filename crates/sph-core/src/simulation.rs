@@ -10,7 +10,7 @@ use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
-use crate::particles::{ParticleId, Particles};
+use crate::particles::{Layer, ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
 use crate::timing::PassTimings;
@@ -69,6 +69,14 @@ pub struct Simulation {
     wall_to_fluid: NeighborLists,
     /// Scratch of the force pass: `p / rho^2` per particle.
     p_over_rho2: Vec<Real>,
+    /// Verlet skin (m), 0 = lists rebuilt every step ([`Simulation::set_neighbor_skin`]).
+    skin: Real,
+    /// With a skin: lists of radius `support + skin`, fluid and wall.
+    verlet: Option<(NeighborLists, NeighborLists)>,
+    /// With a skin: positions when `verlet` was built.
+    verlet_x: Vec<Vec3>,
+    /// Number of neighbour-list rebuilds (every step without a skin).
+    rebuilds: u64,
     forces: Vec<Box<dyn Force>>,
     passes: Vec<Box<dyn Pass>>,
     timings: PassTimings,
@@ -99,6 +107,10 @@ impl Simulation {
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
             p_over_rho2: Vec::new(),
+            skin: 0.0,
+            verlet: None,
+            verlet_x: Vec::new(),
+            rebuilds: 0,
             forces: Vec::new(),
             passes: Vec::new(),
             timings: PassTimings::default(),
@@ -136,7 +148,43 @@ impl Simulation {
 
     /// Mutable access to the particles, for embedding apps that edit state between steps.
     pub fn particles_mut(&mut self) -> &mut Particles {
+        self.verlet = None;
         &mut self.particles
+    }
+
+    /// Builds the neighbour lists with a skin (Verlet lists): lists of radius `support + skin`
+    /// are rebuilt only when some particle has moved more than `skin / 2` since the last
+    /// build (or particles were added, removed or edited), and every step filters them to the
+    /// exact neighbour sets, so every pass sees the same pairs as without a skin. The store is
+    /// re-sorted at rebuilds only (when `resort_every > 0`). `skin = 0` (the default) rebuilds
+    /// every step.
+    ///
+    /// A pair's place in its list is the cell-walk order at the last rebuild rather than at
+    /// this step, and the cells are `support + skin` wide, so results differ from those
+    /// without a skin by round-off (sums in another order); they stay bitwise identical for
+    /// any thread count.
+    pub fn set_neighbor_skin(&mut self, skin: Real) -> Result<(), crate::BuildError> {
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(crate::ParamError::new(
+                "neighbor_skin",
+                skin,
+                "must be a finite number >= 0",
+            )
+            .into());
+        }
+        let grid = NeighborGrid::new(self.params.domain, self.layers.max_support() + skin)?;
+        let mut boundary_grid = grid.clone();
+        boundary_grid.update(&self.boundary.x);
+        self.grid = grid;
+        self.boundary_grid = boundary_grid;
+        self.skin = skin;
+        self.verlet = None;
+        Ok(())
+    }
+
+    /// Neighbour-list rebuilds so far (one per step without a skin).
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.rebuilds
     }
 
     /// Boundary particles.
@@ -169,9 +217,13 @@ impl Simulation {
         self.timings.clear();
     }
 
-    /// The neighbour lists of the last step.
+    /// The neighbour lists of the last step (with a skin and no extra passes or forces, the
+    /// superset lists of the last rebuild; [`Simulation::set_neighbor_skin`]).
     pub fn neighbor_lists(&self) -> &NeighborLists {
-        &self.neighbors
+        match &self.verlet {
+            Some((v, _)) if self.forces.is_empty() && self.passes.is_empty() => v,
+            _ => &self.neighbors,
+        }
     }
 
     /// Names of the passes and forces that are built, in pipeline order.
@@ -209,6 +261,11 @@ impl Simulation {
             + self.boundary_neighbors.memory_bytes()
             + self.wall_to_fluid.memory_bytes()
             + self.p_over_rho2.capacity() * std::mem::size_of::<Real>()
+            + self.verlet_x.capacity() * std::mem::size_of::<Vec3>()
+            + self
+                .verlet
+                .as_ref()
+                .map_or(0, |(a, b)| a.memory_bytes() + b.memory_bytes())
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).
@@ -292,49 +349,91 @@ impl Simulation {
         }
     }
 
+    /// Whether the Verlet lists must be rebuilt: none yet, other particles, or some particle
+    /// moved `skin / 2` or more (less a margin for round-off) since they were built.
+    fn verlet_stale(&self) -> bool {
+        let x = &self.particles.x;
+        if self.verlet.is_none() || self.verlet_x.len() != x.len() {
+            return true;
+        }
+        let d = &self.params.domain;
+        let half = 0.5 * self.skin * (1.0 - 1e-9);
+        let x0 = &self.verlet_x;
+        let max2 = reduce::max_idx(x.len(), |i| d.separation(x[i], x0[i]).length_squared());
+        max2 >= half * half
+    }
+
     fn neighbor_search(&mut self) {
         let t = Instant::now();
-        self.grid.update(&self.particles.x);
-        let every = self.params.resort_every as u64;
-        if every > 0 && self.step.is_multiple_of(every) {
-            self.particles.permute(self.grid.order());
-            self.grid.points_reordered();
+        let verlet = self.skin > 0.0;
+        let rebuild = !verlet || self.verlet_stale();
+        if rebuild {
+            self.grid.update(&self.particles.x);
+            let every = self.params.resort_every as u64;
+            if every > 0 && (verlet || self.step.is_multiple_of(every)) {
+                self.particles.permute(self.grid.order());
+                self.grid.points_reordered();
+            }
+            self.rebuilds += 1;
         }
         // One walk over the stencil cells collects the fluid and the wall neighbours; the
         // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
+        let skin = self.skin;
         let support = self.layers.support;
-        let (nb, bnb) = match self.particles.count_per_layer() {
-            // One layer present: one radius class, no per-candidate class lookup.
-            [_, 0] => NeighborLists::build_with_static(
+        let wide = support.map(|h| h + skin);
+        // One layer present: one radius class, no per-candidate class lookup.
+        let (classes, radii): (fn(&[Layer], usize) -> usize, std::ops::Range<usize>) =
+            match self.particles.count_per_layer() {
+                [_, 0] => (|_, _| 0, 0..1),
+                [0, _] => (|_, _| 0, 1..2),
+                _ => (|l, i| l[i].index(), 0..2),
+            };
+        let class = |i: usize| classes(layer, i);
+        if rebuild {
+            let r = if verlet {
+                &wide[radii.clone()]
+            } else {
+                &support[radii.clone()]
+            };
+            let lists = NeighborLists::build_with_static(
                 &self.grid,
                 x,
-                |_| 0,
-                &support[..1],
+                class,
+                r,
                 &self.boundary_grid,
                 &self.boundary.x,
-            ),
-            [0, _] => NeighborLists::build_with_static(
-                &self.grid,
-                x,
-                |_| 0,
-                &support[1..],
-                &self.boundary_grid,
-                &self.boundary.x,
-            ),
-            _ => NeighborLists::build_with_static(
-                &self.grid,
-                x,
-                |i| layer[i].index(),
-                &support,
-                &self.boundary_grid,
-                &self.boundary.x,
-            ),
-        };
-        self.neighbors = nb;
-        self.boundary_neighbors = bnb;
-        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            );
+            if verlet {
+                self.verlet = Some(lists);
+                self.verlet_x.clone_from(x);
+            } else {
+                (self.neighbors, self.boundary_neighbors) = lists;
+            }
+        }
+        let adami =
+            self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
+        if let Some((v, vs)) = &self.verlet {
+            // The density, force and wall-pressure passes take the superset lists: a pair out
+            // of range adds exactly zero (compact kernels), and they skip it. Passes and
+            // forces of other modules get exact lists, filtered every step.
+            if !self.forces.is_empty() || !self.passes.is_empty() {
+                (self.neighbors, self.boundary_neighbors) = NeighborLists::filter_with_static(
+                    v,
+                    vs,
+                    &self.params.domain,
+                    x,
+                    class,
+                    &support[radii],
+                    &self.boundary.x,
+                );
+            }
+            if rebuild && adami {
+                self.wall_to_fluid =
+                    vs.transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
+            }
+        } else if adami {
             self.wall_to_fluid = self.boundary_neighbors.transpose(
                 self.boundary.len(),
                 &self.grid,
@@ -354,8 +453,8 @@ impl Simulation {
         let kernel = self.params.kernel;
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            density_and_pressure(&k, &self.params, &eos,
-                &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
+            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles);
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
@@ -376,7 +475,8 @@ impl Simulation {
         let kernel = self.params.kernel;
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles, &mut self.p_over_rho2);
+            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            internal_forces(&k, &self.params, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
     }
@@ -425,6 +525,9 @@ impl Simulation {
             outcome.splits += o.splits;
             outcome.merges += o.merges;
             lists_valid &= self.particles.len() == n0 && o.splits == 0 && o.merges == 0;
+            if !lists_valid {
+                self.verlet = None;
+            }
         }
         Ok(outcome)
     }
@@ -510,6 +613,7 @@ impl Simulation {
         let removed = keep.iter().filter(|k| !**k).count();
         if removed > 0 {
             self.particles.retain(&keep);
+            self.verlet = None;
             self.removed_total += removed;
         }
         integrate += t.elapsed();
@@ -546,6 +650,19 @@ impl Simulation {
             last = Some(self.step()?);
         }
         Ok(last)
+    }
+}
+
+/// The lists the built-in passes iterate: the Verlet supersets where there are any (the passes
+/// skip out-of-range pairs), else the exact lists.
+fn pass_lists<'a>(
+    verlet: &'a Option<(NeighborLists, NeighborLists)>,
+    nb: &'a NeighborLists,
+    bnb: &'a NeighborLists,
+) -> (&'a NeighborLists, &'a NeighborLists) {
+    match verlet {
+        Some((v, vs)) => (v, vs),
+        None => (nb, bnb),
     }
 }
 

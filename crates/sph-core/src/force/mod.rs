@@ -76,6 +76,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
         let pi = q[i];
         let hi = ki.support();
+        let hi2 = hi * hi;
         let mut acc_p = Vec3::ZERO;
         let mut lap_v = Vec3::ZERO;
         for &j in nb.of(i) {
@@ -83,7 +84,18 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             // One layer: both kernels are the same instance, so kernel values are shared.
             let kj = if SINGLE { ki } else { &k[layer[j].index()] };
             let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
-            let r = xij.length();
+            let d2 = xij.length_squared();
+            // Out of range (superset lists with a skin): every term is exactly zero.
+            let lim = if SINGLE {
+                hi2
+            } else {
+                let h = hi.max(kj.support());
+                h * h
+            };
+            if d2 >= lim {
+                continue;
+            }
+            let r = d2.sqrt();
             if r <= 0.0 {
                 continue;
             }
@@ -121,7 +133,11 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
         for &b in bnb.of(i) {
             let b = b as usize;
             let xib = domain.separation_as::<PERIODIC>(xi, boundary.x[b]);
-            let r = xib.length();
+            let d2 = xib.length_squared();
+            if d2 >= hi2 {
+                continue;
+            }
+            let r = d2.sqrt();
             if r <= 0.0 {
                 continue;
             }

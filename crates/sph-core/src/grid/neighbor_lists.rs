@@ -205,6 +205,87 @@ impl NeighborLists {
         (Self::assemble(n, fluid), Self::assemble(n, stat))
     }
 
+    /// Exact lists from superset lists (Verlet lists built with a skin by
+    /// [`NeighborLists::build_with_static`]): keeps, in their order, the pairs that pass the
+    /// radius tests of `build_with_static` with radii `radius` at positions `x`.
+    pub fn filter_with_static(
+        lists: &Self,
+        static_lists: &Self,
+        domain: &Domain,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        if domain.is_periodic() {
+            Self::filter_impl::<true>(lists, static_lists, domain, x, class, radius, static_x)
+        } else {
+            Self::filter_impl::<false>(lists, static_lists, domain, x, class, radius, static_x)
+        }
+    }
+
+    fn filter_impl<const PERIODIC: bool>(
+        lists: &Self,
+        static_lists: &Self,
+        domain: &Domain,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        let n = x.len();
+        debug_assert!(lists.len() == n && static_lists.len() == n);
+        let nc = radius.len();
+        let mut r2 = vec![0.0; nc * nc];
+        for a in 0..nc {
+            for b in 0..nc {
+                let r = radius[a].max(radius[b]);
+                r2[a * nc + b] = r * r;
+            }
+        }
+        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|blk| {
+                let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut idx = Vec::with_capacity(range.len() * 40);
+                let mut scounts = Vec::with_capacity(range.len());
+                let mut sidx = Vec::with_capacity(range.len() * 40);
+                for i in range {
+                    let xi = x[i];
+                    let ci = class(i);
+                    let ri = radius[ci].max(0.0);
+                    let rs2 = ri * ri;
+                    let row = &r2[ci * nc..(ci + 1) * nc];
+                    let (before, sbefore) = (idx.len(), sidx.len());
+                    for &j in lists.of(i) {
+                        let d2 = sep::<PERIODIC>(domain, xi, x[j as usize]).length_squared();
+                        let lim = if single {
+                            row[0]
+                        } else {
+                            row[class(j as usize)]
+                        };
+                        if d2 < lim {
+                            idx.push(j);
+                        }
+                    }
+                    for &b in static_lists.of(i) {
+                        let d2 = sep::<PERIODIC>(domain, xi, static_x[b as usize]).length_squared();
+                        if d2 < rs2 {
+                            sidx.push(b);
+                        }
+                    }
+                    counts.push((idx.len() - before) as u32);
+                    scounts.push((sidx.len() - sbefore) as u32);
+                }
+                ((counts, idx), (scounts, sidx))
+            })
+            .collect();
+        let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
+        (Self::assemble(n, fluid), Self::assemble(n, stat))
+    }
+
     /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
     /// `b`, in the order in which [`NeighborLists::build`] with queries `targets` and the
     /// points of `query_grid` would list them (the lists must come from a symmetric radius
@@ -466,6 +547,46 @@ mod tests {
         let w = b.transpose(s.len(), &grid, &x, &s);
         assert_eq!((&w.offsets, &w.indices), (&w0.offsets, &w0.indices));
         assert!(w.pair_count() > 1000);
+    }
+
+    /// Lists built with a skin, after the points moved by less than half of it, filter to the
+    /// exact neighbour sets.
+    #[test]
+    fn skin_lists_filter_to_exact_sets() {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3));
+        let mut rng = Rng(11);
+        let x0: Vec<Vec3> = (0..900).map(|_| rng.vec(d.min, d.max)).collect();
+        let s: Vec<Vec3> = (0..700).map(|_| rng.vec(d.min, d.max)).collect();
+        let (radius, skin) = ([0.08, 0.08 / 3f64.cbrt()], 0.02);
+        let class = |i: usize| usize::from(i % 3 == 1);
+        let wide = radius.map(|r| r + skin);
+        let mut grid = NeighborGrid::new(d, 0.08 + skin).unwrap();
+        grid.update(&x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let (v, vs) = NeighborLists::build_with_static(&grid, &x0, class, &wide, &sgrid, &s);
+        let x: Vec<Vec3> = x0
+            .iter()
+            .map(|&p| d.wrap(p + rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize() * 0.0099))
+            .map(|p| p.clamp(d.min, d.max))
+            .collect();
+        let (f, b) = NeighborLists::filter_with_static(&v, &vs, &d, &x, class, &radius, &s);
+        let rf = |i: usize| radius[class(i)];
+        let mut g2 = NeighborGrid::new(d, 0.08).unwrap();
+        g2.update(&x);
+        let mut sg2 = g2.clone();
+        sg2.update(&s);
+        let f0 = NeighborLists::build(&g2, &x, rf, &x, rf, true);
+        let b0 = NeighborLists::build(&sg2, &x, rf, &s, |_| 0.0, false);
+        for i in 0..x.len() {
+            let sorted = |l: &[u32]| {
+                let mut v = l.to_vec();
+                v.sort();
+                v
+            };
+            assert_eq!(sorted(f.of(i)), sorted(f0.of(i)), "fluid list {i}");
+            assert_eq!(sorted(b.of(i)), sorted(b0.of(i)), "static list {i}");
+        }
     }
 
     #[test]

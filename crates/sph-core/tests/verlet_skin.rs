@@ -1,0 +1,60 @@
+//! Verlet lists (`Simulation::set_neighbor_skin`): results are bitwise identical for 1 and 2
+//! threads, and differ from lists rebuilt every step only by round-off (sums in another order).
+
+mod common;
+
+use common::{martin_moyce, martin_moyce_sim};
+use sph_core::Vec3;
+
+fn run(threads: usize, skin: f64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u32>, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = martin_moyce_sim(martin_moyce(12, 0.2), 0.2);
+        let h = sim.layers().support[0];
+        sim.set_neighbor_skin(skin * h).unwrap();
+        for _ in 0..300 {
+            sim.step().unwrap();
+        }
+        let p = sim.particles();
+        (
+            p.x.clone(),
+            p.v.clone(),
+            p.id.iter().map(|i| i.0).collect(),
+            sim.neighbor_rebuilds(),
+        )
+    })
+}
+
+#[test]
+fn skin_lists_are_thread_count_independent_and_match_rebuilt_lists() {
+    let one = run(1, 0.2);
+    let two = run(2, 0.2);
+    assert_eq!(one.2, two.2, "particle order differs with 2 threads");
+    assert!(
+        one.0 == two.0 && one.1 == two.1,
+        "state differs with 2 threads"
+    );
+    assert!(one.3 < 150, "{} rebuilds in 300 steps", one.3);
+    let exact = run(1, 0.0);
+    assert_eq!(exact.3, 300);
+    // Same particles (ids), positions equal up to round-off growth over 300 steps.
+    let pos = |r: &(Vec<Vec3>, Vec<Vec3>, Vec<u32>, u64)| {
+        let mut v: Vec<(u32, Vec3)> = r.2.iter().cloned().zip(r.0.iter().cloned()).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let (a, b) = (pos(&one), pos(&exact));
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p.1 - q.1).length())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-3 * common::MM_A,
+        "largest position difference {worst} m"
+    );
+}
