@@ -1,10 +1,30 @@
 //! Verlet lists (`Simulation::set_neighbor_skin`): results are bitwise identical for 1 and 2
 //! threads, and differ from lists rebuilt every step only by round-off (sums in another order).
 
-mod common;
+use sph_core::{Domain, FluidBlock, Layer, SimParams, Simulation, SimulationBuilder, Solid, Vec3};
 
-use common::{martin_moyce, martin_moyce_sim};
-use sph_core::Vec3;
+/// A small dam break in a closed-bottom tank, 10 x 10 x 15 particles.
+fn dam_break() -> Simulation {
+    let s = 0.02;
+    let domain = Domain::new(Vec3::splat(-0.06), Vec3::new(0.66, 0.26, 0.46));
+    let mut p = SimParams::new(domain, s);
+    p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 0.3f64).sqrt();
+    SimulationBuilder::new(p)
+        .fluid_block(FluidBlock {
+            min: Vec3::ZERO,
+            max: Vec3::new(0.2, 0.2, 0.3),
+            layer: Layer::Large,
+            velocity: Vec3::ZERO,
+            material: 0,
+        })
+        .solid(Solid::Tank {
+            min: Vec3::ZERO,
+            max: Vec3::new(0.6, 0.2, 0.4),
+            open_top: true,
+        })
+        .build()
+        .unwrap()
+}
 
 fn run(threads: usize, skin: f64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u32>, u64) {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -12,7 +32,7 @@ fn run(threads: usize, skin: f64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u32>, u64) {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut sim = martin_moyce_sim(martin_moyce(12, 0.2), 0.2);
+        let mut sim = dam_break();
         let h = sim.layers().support[0];
         sim.set_neighbor_skin(skin * h).unwrap();
         for _ in 0..300 {
@@ -53,8 +73,5 @@ fn skin_lists_are_thread_count_independent_and_match_rebuilt_lists() {
         .zip(&b)
         .map(|(p, q)| (p.1 - q.1).length())
         .fold(0.0, f64::max);
-    assert!(
-        worst < 1e-3 * common::MM_A,
-        "largest position difference {worst} m"
-    );
+    assert!(worst < 1e-3 * 1.0, "largest position difference {worst} m");
 }
