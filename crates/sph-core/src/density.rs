@@ -69,7 +69,12 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 let wi = ki.w(r);
                 // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
                 let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
-                sum += mass[j] * 0.5 * (wi + wj);
+                // One layer: `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
+                sum += if SINGLE {
+                    mass[j] * wi
+                } else {
+                    mass[j] * 0.5 * (wi + wj)
+                };
             }
             let mut wall = 0.0;
             for &b in bnb.of(i) {

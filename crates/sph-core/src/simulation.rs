@@ -384,7 +384,7 @@ impl Simulation {
         let support = self.layers.support;
         let wide = support.map(|h| h + skin);
         // One layer present: one radius class, no per-candidate class lookup.
-        let (classes, radii): (fn(&[Layer], usize) -> usize, std::ops::Range<usize>) =
+        let (classes, radii): (LayerClass, std::ops::Range<usize>) =
             match self.particles.count_per_layer() {
                 [_, 0] => (|_, _| 0, 0..1),
                 [0, _] => (|_, _| 0, 1..2),
@@ -652,6 +652,9 @@ impl Simulation {
         Ok(last)
     }
 }
+
+/// Radius class of particle `i` from the layer column.
+type LayerClass = fn(&[Layer], usize) -> usize;
 
 /// The lists the built-in passes iterate: the Verlet supersets where there are any (the passes
 /// skip out-of-range pairs), else the exact lists.

@@ -101,7 +101,9 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             }
             let dwi = ki.dw_dr(r);
             let dwj = if SINGLE { dwi } else { kj.dw_dr(r) };
-            let grad = xij * (0.5 * (dwi + dwj) / r);
+            // One layer: `0.5 (d + d)` is `d` exactly (doubling and halving are exact).
+            let dw = if SINGLE { dwi } else { 0.5 * (dwi + dwj) };
+            let grad = xij * (dw / r);
             let m_pair = if paper { 0.5 * (mi + mass[j]) } else { mass[j] };
             let pj = q[j];
             acc_p += pressure::pair(m_pair, pi, pj, grad);
@@ -127,7 +129,8 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 };
                 let li = ki.lap(r);
                 let lj = if SINGLE { li } else { kj.lap(r) };
-                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, 0.5 * (li + lj));
+                let lap = if SINGLE { li } else { 0.5 * (li + lj) };
+                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, lap);
             }
         }
         for &b in bnb.of(i) {

@@ -22,6 +22,43 @@ fn sep<const PERIODIC: bool>(domain: &Domain, xi: Vec3, xj: Vec3) -> Vec3 {
     domain.separation_as::<PERIODIC>(xi, xj)
 }
 
+/// A list buffer written without a branch per candidate: every candidate is stored at the end
+/// and the length advances only for those that pass, so a pass/fail pattern the branch
+/// predictor cannot learn costs nothing.
+struct Compact {
+    buf: Vec<u32>,
+    len: usize,
+}
+
+impl Compact {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            buf: vec![0; n],
+            len: 0,
+        }
+    }
+
+    /// Makes room for `m` more candidates.
+    #[inline(always)]
+    fn reserve(&mut self, m: usize) {
+        if self.buf.len() < self.len + m {
+            self.buf.resize((self.len + m).max(2 * self.buf.len()), 0);
+        }
+    }
+
+    /// Stores `j`; keeps it when `keep`. Room must have been reserved.
+    #[inline(always)]
+    fn put(&mut self, j: u32, keep: bool) {
+        self.buf[self.len] = j;
+        self.len += keep as usize;
+    }
+
+    fn into_vec(mut self) -> Vec<u32> {
+        self.buf.truncate(self.len);
+        self.buf
+    }
+}
+
 /// Per-block results: list lengths and concatenated indices.
 type Block = (Vec<u32>, Vec<u32>);
 
@@ -150,28 +187,27 @@ impl NeighborLists {
             .map(|blk| {
                 let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
                 let mut counts = Vec::with_capacity(range.len());
-                let mut idx = Vec::with_capacity(range.len() * 40);
+                let mut idx = Compact::with_capacity(range.len() * 64);
                 let mut scounts = Vec::with_capacity(range.len());
-                let mut sidx = Vec::with_capacity(range.len() * 40);
+                let mut sidx = Compact::with_capacity(range.len() * 32);
                 for i in range {
                     let xi = x[i];
                     let ci = class(i);
                     let ri = radius[ci].max(0.0);
                     let rs2 = ri * ri;
                     let row = &r2[ci * nc..(ci + 1) * nc];
-                    let (before, sbefore) = (idx.len(), sidx.len());
+                    let (before, sbefore) = (idx.len, sidx.len);
                     let st = grid.stencil(xi);
                     for &c in st.cells() {
                         let span = grid.cell_span(c);
+                        idx.reserve(span.len());
                         if identity {
                             // Points stored in grid order: a cell is a contiguous index range.
                             for (j, &xj) in x[span.clone()].iter().enumerate() {
                                 let j = j + span.start;
                                 let d2 = sep::<PERIODIC>(&domain, xi, xj).length_squared();
                                 let lim = if single { row[0] } else { row[class(j)] };
-                                if d2 < lim && j != i {
-                                    idx.push(j as u32);
-                                }
+                                idx.put(j as u32, (d2 < lim) & (j != i));
                             }
                         } else {
                             for &j in &order[span] {
@@ -182,23 +218,21 @@ impl NeighborLists {
                                 } else {
                                     row[class(j as usize)]
                                 };
-                                if d2 < lim && j as usize != i {
-                                    idx.push(j);
-                                }
+                                idx.put(j, (d2 < lim) & (j as usize != i));
                             }
                         }
-                        for &b in static_grid.cell_points(c) {
+                        let pts = static_grid.cell_points(c);
+                        sidx.reserve(pts.len());
+                        for &b in pts {
                             let d2 =
                                 sep::<PERIODIC>(&domain, xi, static_x[b as usize]).length_squared();
-                            if d2 < rs2 {
-                                sidx.push(b);
-                            }
+                            sidx.put(b, d2 < rs2);
                         }
                     }
-                    counts.push((idx.len() - before) as u32);
-                    scounts.push((sidx.len() - sbefore) as u32);
+                    counts.push((idx.len - before) as u32);
+                    scounts.push((sidx.len - sbefore) as u32);
                 }
-                ((counts, idx), (scounts, sidx))
+                ((counts, idx.into_vec()), (scounts, sidx.into_vec()))
             })
             .collect();
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
