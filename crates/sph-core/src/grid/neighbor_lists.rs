@@ -187,9 +187,9 @@ impl NeighborLists {
             .map(|blk| {
                 let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
                 let mut counts = Vec::with_capacity(range.len());
-                let mut idx = Compact::with_capacity(range.len() * 64);
+                let mut idx = Compact::with_capacity(range.len() * 36 + 1024);
                 let mut scounts = Vec::with_capacity(range.len());
-                let mut sidx = Compact::with_capacity(range.len() * 32);
+                let mut sidx = Compact::with_capacity(range.len() * 4 + 1024);
                 for i in range {
                     let xi = x[i];
                     let ci = class(i);
