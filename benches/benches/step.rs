@@ -51,6 +51,17 @@ pub fn passes(c: &mut Criterion) {
         g.bench_function(BenchmarkId::from_parameter("step"), |b| {
             b.iter(|| sim.step().expect("the dam break is stable"))
         });
+        // The same step with Verlet lists of skin 0.1 h (rebuilt when a particle has moved
+        // 0.05 h): round-off differs from the plain step (see `set_neighbor_skin`).
+        let mut skin = dam_break(across);
+        let h = skin.layers().support[0];
+        skin.set_neighbor_skin(0.1 * h).expect("valid skin");
+        for _ in 0..WARMUP_STEPS {
+            skin.step().expect("the dam break is stable");
+        }
+        g.bench_function(BenchmarkId::from_parameter("step_skin_0.1h"), |b| {
+            b.iter(|| skin.step().expect("the dam break is stable"))
+        });
         g.finish();
     }
 }
