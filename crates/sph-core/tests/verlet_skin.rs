@@ -73,5 +73,7 @@ fn skin_lists_are_thread_count_independent_and_match_rebuilt_lists() {
         .zip(&b)
         .map(|(p, q)| (p.1 - q.1).length())
         .fold(0.0, f64::max);
-    assert!(worst < 1e-3 * 1.0, "largest position difference {worst} m");
+    println!("largest position difference after 300 steps, skin 0.2 h vs none: {worst:e} m");
+    // Round-off only: far below the 2 cm spacing.
+    assert!(worst < 1e-4, "largest position difference {worst} m");
 }
