@@ -1,7 +1,7 @@
-//! Criterion benchmarks of the solver passes.
-use criterion::{criterion_group, criterion_main};
+//! Criterion benchmarks, one binary: `cargo bench -p sph-benches` (see `benches/README.md`).
 
 mod refine;
+mod step;
 
-criterion_group!(benches, refine::refine);
-criterion_main!(benches);
+criterion::criterion_group!(benches, step::passes, refine::refine);
+criterion::criterion_main!(benches);

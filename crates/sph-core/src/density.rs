@@ -20,6 +20,26 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     bnb: &NeighborLists,
     p: &mut Particles,
 ) {
+    // Static dispatch on periodicity and on "one layer only", so the pair loop has neither
+    // test; the arithmetic (and so every bit of the result) is the general form's.
+    let single = p.count_per_layer().contains(&0);
+    match (params.domain.is_periodic(), single) {
+        (false, true) => pass::<K, false, true>(k, params, eos, nb, boundary, bnb, p),
+        (false, false) => pass::<K, false, false>(k, params, eos, nb, boundary, bnb, p),
+        (true, true) => pass::<K, true, true>(k, params, eos, nb, boundary, bnb, p),
+        (true, false) => pass::<K, true, false>(k, params, eos, nb, boundary, bnb, p),
+    }
+}
+
+fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
+    k: &[K; 2],
+    params: &SimParams,
+    eos: &Tait,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+) {
     let (domain, rest_density) = (&params.domain, params.fluid.rest_density);
     let (x, mass, layer) = (&p.x, &p.mass, &p.layer);
     p.density
@@ -30,15 +50,42 @@ pub(crate) fn density_and_pressure<K: Kernel>(
             let ki = &k[layer[i].index()];
             let xi = x[i];
             let mut sum = mass[i] * ki.w_zero();
+            let hi = ki.support();
+            let hi2 = hi * hi;
             for &j in nb.of(i) {
                 let j = j as usize;
-                let r = domain.separation(xi, x[j]).length();
-                sum += mass[j] * 0.5 * (ki.w(r) + k[layer[j].index()].w(r));
+                let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
+                // Out of range (superset lists with a skin): the term is exactly zero.
+                let lim = if SINGLE {
+                    hi2
+                } else {
+                    let h = hi.max(k[layer[j].index()].support());
+                    h * h
+                };
+                if d2 >= lim {
+                    continue;
+                }
+                let r = d2.sqrt();
+                let wi = ki.w(r);
+                // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
+                let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
+                // One layer: `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
+                sum += if SINGLE {
+                    mass[j] * wi
+                } else {
+                    mass[j] * 0.5 * (wi + wj)
+                };
             }
             let mut wall = 0.0;
             for &b in bnb.of(i) {
                 let b = b as usize;
-                wall += boundary.volume[b] * ki.w(domain.separation(xi, boundary.x[b]).length());
+                let d2 = domain
+                    .separation_as::<PERIODIC>(xi, boundary.x[b])
+                    .length_squared();
+                if d2 >= hi2 {
+                    continue;
+                }
+                wall += boundary.volume[b] * ki.w(d2.sqrt());
             }
             *rho = sum + rest_density * wall;
             *pr = eos.pressure(*rho);

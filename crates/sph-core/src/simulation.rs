@@ -10,7 +10,7 @@ use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
-use crate::particles::{ParticleId, Particles};
+use crate::particles::{Layer, ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
 use crate::timing::PassTimings;
@@ -67,6 +67,16 @@ pub struct Simulation {
     boundary_neighbors: NeighborLists,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
     wall_to_fluid: NeighborLists,
+    /// Scratch of the force pass: `p / rho^2` per particle.
+    p_over_rho2: Vec<Real>,
+    /// Verlet skin (m), 0 = lists rebuilt every step ([`Simulation::set_neighbor_skin`]).
+    skin: Real,
+    /// With a skin: lists of radius `support + skin`, fluid and wall.
+    verlet: Option<(NeighborLists, NeighborLists)>,
+    /// With a skin: positions when `verlet` was built.
+    verlet_x: Vec<Vec3>,
+    /// Number of neighbour-list rebuilds (every step without a skin).
+    rebuilds: u64,
     forces: Vec<Box<dyn Force>>,
     passes: Vec<Box<dyn Pass>>,
     timings: PassTimings,
@@ -96,6 +106,11 @@ impl Simulation {
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
+            p_over_rho2: Vec::new(),
+            skin: 0.0,
+            verlet: None,
+            verlet_x: Vec::new(),
+            rebuilds: 0,
             forces: Vec::new(),
             passes: Vec::new(),
             timings: PassTimings::default(),
@@ -133,7 +148,43 @@ impl Simulation {
 
     /// Mutable access to the particles, for embedding apps that edit state between steps.
     pub fn particles_mut(&mut self) -> &mut Particles {
+        self.verlet = None;
         &mut self.particles
+    }
+
+    /// Builds the neighbour lists with a skin (Verlet lists): lists of radius `support + skin`
+    /// are rebuilt only when some particle has moved more than `skin / 2` since the last
+    /// build (or particles were added, removed or edited), and every step filters them to the
+    /// exact neighbour sets, so every pass sees the same pairs as without a skin. The store is
+    /// re-sorted at rebuilds only (when `resort_every > 0`). `skin = 0` (the default) rebuilds
+    /// every step.
+    ///
+    /// A pair's place in its list is the cell-walk order at the last rebuild rather than at
+    /// this step, and the cells are `support + skin` wide, so results differ from those
+    /// without a skin by round-off (sums in another order); they stay bitwise identical for
+    /// any thread count.
+    pub fn set_neighbor_skin(&mut self, skin: Real) -> Result<(), crate::BuildError> {
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(crate::ParamError::new(
+                "neighbor_skin",
+                skin,
+                "must be a finite number >= 0",
+            )
+            .into());
+        }
+        let grid = NeighborGrid::new(self.params.domain, self.layers.max_support() + skin)?;
+        let mut boundary_grid = grid.clone();
+        boundary_grid.update(&self.boundary.x);
+        self.grid = grid;
+        self.boundary_grid = boundary_grid;
+        self.skin = skin;
+        self.verlet = None;
+        Ok(())
+    }
+
+    /// Neighbour-list rebuilds so far (one per step without a skin).
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.rebuilds
     }
 
     /// Boundary particles.
@@ -166,9 +217,13 @@ impl Simulation {
         self.timings.clear();
     }
 
-    /// The neighbour lists of the last step.
+    /// The neighbour lists of the last step (with a skin and no extra passes or forces, the
+    /// superset lists of the last rebuild; [`Simulation::set_neighbor_skin`]).
     pub fn neighbor_lists(&self) -> &NeighborLists {
-        &self.neighbors
+        match &self.verlet {
+            Some((v, _)) if self.forces.is_empty() && self.passes.is_empty() => v,
+            _ => &self.neighbors,
+        }
     }
 
     /// Names of the passes and forces that are built, in pipeline order.
@@ -205,6 +260,12 @@ impl Simulation {
             + self.neighbors.memory_bytes()
             + self.boundary_neighbors.memory_bytes()
             + self.wall_to_fluid.memory_bytes()
+            + self.p_over_rho2.capacity() * std::mem::size_of::<Real>()
+            + self.verlet_x.capacity() * std::mem::size_of::<Vec3>()
+            + self
+                .verlet
+                .as_ref()
+                .map_or(0, |(a, b)| a.memory_bytes() + b.memory_bytes())
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).
@@ -288,47 +349,156 @@ impl Simulation {
         }
     }
 
+    /// Whether the Verlet lists must be rebuilt: none yet, other particles, or some particle
+    /// moved `skin / 2` or more (less a margin for round-off) since they were built.
+    fn verlet_stale(&self) -> bool {
+        let x = &self.particles.x;
+        if self.verlet.is_none() || self.verlet_x.len() != x.len() {
+            return true;
+        }
+        let d = &self.params.domain;
+        let half = 0.5 * self.skin * (1.0 - 1e-9);
+        let x0 = &self.verlet_x;
+        let max2 = reduce::max_idx(x.len(), |i| d.separation(x[i], x0[i]).length_squared());
+        max2 >= half * half
+    }
+
     fn neighbor_search(&mut self) {
         let t = Instant::now();
-        self.grid.update(&self.particles.x);
-        let every = self.params.resort_every as u64;
-        if every > 0 && self.step.is_multiple_of(every) {
-            self.particles.permute(self.grid.order());
-            self.grid.points_reordered();
+        let verlet = self.skin > 0.0;
+        let rebuild = !verlet || self.verlet_stale();
+        if rebuild {
+            self.grid.update(&self.particles.x);
+            let every = self.params.resort_every as u64;
+            if every > 0 && (verlet || self.step.is_multiple_of(every)) {
+                self.particles.permute(self.grid.order());
+                self.grid.points_reordered();
+            }
+            self.rebuilds += 1;
         }
-        let support = self.layers.support;
+        // One walk over the stencil cells collects the fluid and the wall neighbours; the
+        // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
-        self.neighbors = NeighborLists::build(
-            &self.grid,
-            x,
-            |i| support[layer[i].index()],
-            x,
-            |j| support[layer[j].index()],
-            true,
-        );
-        // Boundary radius 0: a pair is listed when it is within the fluid particle's support.
-        // With no boundary particles this gives one empty list per fluid particle.
-        self.boundary_neighbors = NeighborLists::build(
-            &self.boundary_grid,
-            x,
-            |i| support[layer[i].index()],
-            &self.boundary.x,
-            |_| 0.0,
-            false,
-        );
-        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
-            self.wall_to_fluid = NeighborLists::build(
+        let skin = self.skin;
+        let support = self.layers.support;
+        let wide = support.map(|h| h + skin);
+        // One layer present: one radius class, no per-candidate class lookup.
+        let (classes, radii): (LayerClass, std::ops::Range<usize>) =
+            match self.particles.count_per_layer() {
+                [_, 0] => (|_, _| 0, 0..1),
+                [0, _] => (|_, _| 0, 1..2),
+                _ => (|l, i| l[i].index(), 0..2),
+            };
+        let class = |i: usize| classes(layer, i);
+        if rebuild {
+            let r = if verlet {
+                &wide[radii.clone()]
+            } else {
+                &support[radii.clone()]
+            };
+            let lists = NeighborLists::build_with_static(
                 &self.grid,
-                &self.boundary.x,
-                |_| 0.0,
                 x,
-                |j| support[layer[j].index()],
-                false,
+                class,
+                r,
+                &self.boundary_grid,
+                &self.boundary.x,
+            );
+            if verlet {
+                self.verlet = Some(lists);
+                self.verlet_x.clone_from(x);
+            } else {
+                (self.neighbors, self.boundary_neighbors) = lists;
+            }
+        }
+        let adami =
+            self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
+        if let Some((v, vs)) = &self.verlet {
+            // The density, force and wall-pressure passes take the superset lists: a pair out
+            // of range adds exactly zero (compact kernels), and they skip it. Passes and
+            // forces of other modules get exact lists, filtered every step.
+            if !self.forces.is_empty() || !self.passes.is_empty() {
+                (self.neighbors, self.boundary_neighbors) = NeighborLists::filter_with_static(
+                    v,
+                    vs,
+                    &self.params.domain,
+                    x,
+                    class,
+                    &support[radii],
+                    &self.boundary.x,
+                );
+            }
+            if rebuild && adami {
+                self.wall_to_fluid =
+                    vs.transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
+            }
+        } else if adami {
+            self.wall_to_fluid = self.boundary_neighbors.transpose(
+                self.boundary.len(),
+                &self.grid,
+                x,
+                &self.boundary.x,
             );
         }
         self.timings
             .record(pass_names::NEIGHBOR_SEARCH, t.elapsed());
+    }
+
+    /// Density and pressure (eqs 4, 13), and the Adami wall pressure where configured.
+    fn density_pass(&mut self) {
+        let t = Instant::now();
+        let eos = Tait::new(&self.params.fluid);
+        let layers = self.layers;
+        let kernel = self.params.kernel;
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles);
+        });
+        self.timings.record(pass_names::DENSITY, t.elapsed());
+        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
+            let t = Instant::now();
+            let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
+            with_kernel!(kernel, K => {
+                let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity_at(self.time), clamp, &self.wall_to_fluid, &self.particles);
+            });
+            self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
+        }
+    }
+
+    /// Pressure, viscosity and gravity (eqs 14, 15) into `a`.
+    fn force_pass(&mut self) {
+        let t = Instant::now();
+        let layers = self.layers;
+        let kernel = self.params.kernel;
+        with_kernel!(kernel, K => {
+            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
+            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            internal_forces(&k, &self.params, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
+        });
+        self.timings.record(pass_names::FORCES, t.elapsed());
+    }
+
+    /// Benchmark hook: the neighbour search of a step (grid update, the Morton re-sort when
+    /// the step count is due, the lists) on the current state, without stepping. For the
+    /// per-pass benchmarks of `sph-benches`; a simulation is advanced only by
+    /// [`Simulation::step`].
+    pub fn bench_neighbor_search(&mut self) {
+        self.neighbor_search();
+    }
+
+    /// Benchmark hook: the density and pressure pass (and the wall pressure) on the current
+    /// state and the lists of the last neighbour search, without stepping.
+    pub fn bench_density(&mut self) {
+        self.density_pass();
+    }
+
+    /// Benchmark hook: the pressure + viscosity + gravity pass on the current state, densities
+    /// and lists, without stepping (the accelerations are overwritten).
+    pub fn bench_forces(&mut self) {
+        self.force_pass();
     }
 
     fn run_passes(&mut self, stage: Stage, dt: Real) -> Result<PassOutcome, StepError> {
@@ -355,6 +525,9 @@ impl Simulation {
             outcome.splits += o.splits;
             outcome.merges += o.merges;
             lists_valid &= self.particles.len() == n0 && o.splits == 0 && o.merges == 0;
+            if !lists_valid {
+                self.verlet = None;
+            }
         }
         Ok(outcome)
     }
@@ -371,26 +544,8 @@ impl Simulation {
         self.neighbor_search();
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
-        // Density and pressure (eqs 4, 13).
-        let t = Instant::now();
-        let eos = Tait::new(&self.params.fluid);
-        let layers = self.layers;
-        let kernel = self.params.kernel;
-        with_kernel!(kernel, K => {
-            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            density_and_pressure(&k, &self.params, &eos,
-                &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
-        });
-        self.timings.record(pass_names::DENSITY, t.elapsed());
-        if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
-            let t = Instant::now();
-            let clamp = self.params.fluid.negative_pressure == NegativePressure::Clamp;
-            with_kernel!(kernel, K => {
-                let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-                self.boundary.extrapolate_pressure(&k, &self.params.domain, self.params.gravity_at(self.time), clamp, &self.wall_to_fluid, &self.particles);
-            });
-            self.timings.record(pass_names::WALL_PRESSURE, t.elapsed());
-        }
+        // Density and pressure (eqs 4, 13), then the wall pressure.
+        self.density_pass();
         if let Some(i) = self
             .particles
             .density
@@ -421,12 +576,7 @@ impl Simulation {
         }
 
         // Forces (eqs 14, 15, gravity), then the configured extra forces.
-        let t = Instant::now();
-        with_kernel!(kernel, K => {
-            let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            internal_forces(&k, &self.params, self.params.gravity_at(self.time), &self.neighbors, &self.boundary, &self.boundary_neighbors, &mut self.particles);
-        });
-        self.timings.record(pass_names::FORCES, t.elapsed());
+        self.force_pass();
         if !self.forces.is_empty() {
             let mut acc = std::mem::take(&mut self.particles.a);
             let ctx = StepContext {
@@ -483,6 +633,7 @@ impl Simulation {
         let removed = keep.iter().filter(|k| !**k).count();
         if removed > 0 {
             self.particles.retain(&keep);
+            self.verlet = None;
             self.removed_total += removed;
         }
         integrate += t.elapsed();
@@ -519,6 +670,22 @@ impl Simulation {
             last = Some(self.step()?);
         }
         Ok(last)
+    }
+}
+
+/// Radius class of particle `i` from the layer column.
+type LayerClass = fn(&[Layer], usize) -> usize;
+
+/// The lists the built-in passes iterate: the Verlet supersets where there are any (the passes
+/// skip out-of-range pairs), else the exact lists.
+fn pass_lists<'a>(
+    verlet: &'a Option<(NeighborLists, NeighborLists)>,
+    nb: &'a NeighborLists,
+    bnb: &'a NeighborLists,
+) -> (&'a NeighborLists, &'a NeighborLists) {
+    match verlet {
+        Some((v, vs)) => (v, vs),
+        None => (nb, bnb),
     }
 }
 

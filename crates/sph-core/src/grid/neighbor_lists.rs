@@ -1,6 +1,7 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
+use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -16,6 +17,51 @@ pub struct NeighborLists {
     indices: Vec<u32>,
 }
 
+#[inline(always)]
+fn sep<const PERIODIC: bool>(domain: &Domain, xi: Vec3, xj: Vec3) -> Vec3 {
+    domain.separation_as::<PERIODIC>(xi, xj)
+}
+
+/// A list buffer written without a branch per candidate: every candidate is stored at the end
+/// and the length advances only for those that pass, so a pass/fail pattern the branch
+/// predictor cannot learn costs nothing.
+struct Compact {
+    buf: Vec<u32>,
+    len: usize,
+}
+
+impl Compact {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            buf: vec![0; n],
+            len: 0,
+        }
+    }
+
+    /// Makes room for `m` more candidates.
+    #[inline(always)]
+    fn reserve(&mut self, m: usize) {
+        if self.buf.len() < self.len + m {
+            self.buf.resize((self.len + m).max(2 * self.buf.len()), 0);
+        }
+    }
+
+    /// Stores `j`; keeps it when `keep`. Room must have been reserved.
+    #[inline(always)]
+    fn put(&mut self, j: u32, keep: bool) {
+        self.buf[self.len] = j;
+        self.len += keep as usize;
+    }
+
+    fn into_vec(mut self) -> Vec<u32> {
+        self.buf.truncate(self.len);
+        self.buf
+    }
+}
+
+/// Per-block results: list lengths and concatenated indices.
+type Block = (Vec<u32>, Vec<u32>);
+
 impl NeighborLists {
     /// Builds lists of `queries` against the points in `grid` (whose positions are `targets`).
     ///
@@ -30,9 +76,38 @@ impl NeighborLists {
         target_radius: impl Fn(usize) -> Real + Sync,
         exclude_self: bool,
     ) -> Self {
+        if grid.domain().periodic != [false; 3] {
+            Self::build_impl::<true>(
+                grid,
+                queries,
+                query_radius,
+                targets,
+                target_radius,
+                exclude_self,
+            )
+        } else {
+            Self::build_impl::<false>(
+                grid,
+                queries,
+                query_radius,
+                targets,
+                target_radius,
+                exclude_self,
+            )
+        }
+    }
+
+    fn build_impl<const PERIODIC: bool>(
+        grid: &NeighborGrid,
+        queries: &[Vec3],
+        query_radius: impl Fn(usize) -> Real + Sync,
+        targets: &[Vec3],
+        target_radius: impl Fn(usize) -> Real + Sync,
+        exclude_self: bool,
+    ) -> Self {
         let domain = *grid.domain();
         let n = queries.len();
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+        let blocks: Vec<Block> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|b| {
                 let range = b * BLOCK..((b + 1) * BLOCK).min(n);
@@ -47,7 +122,9 @@ impl NeighborLists {
                             return;
                         }
                         let r = ri.max(target_radius(j as usize));
-                        if domain.separation(xi, targets[j as usize]).length_squared() < r * r {
+                        if sep::<PERIODIC>(&domain, xi, targets[j as usize]).length_squared()
+                            < r * r
+                        {
                             idx.push(j);
                         }
                     });
@@ -56,18 +133,267 @@ impl NeighborLists {
                 (counts, idx)
             })
             .collect();
-        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+        Self::assemble(n, blocks)
+    }
+
+    /// The lists of [`NeighborLists::build`] for a point set against itself (`exclude_self`)
+    /// and against a second, static point set, from one walk over the stencil cells.
+    ///
+    /// Point `i` has radius class `class(i)` with radius `radius[class(i)]`; a pair `(i, j)`
+    /// of the set is listed when `|x_i - x_j| < max(r_i, r_j)`, a pair `(i, b)` with a static
+    /// point when `|x_i - x_b| < r_i` (static points have radius 0). Both grids must have the
+    /// same cells ([`NeighborGrid::same_cells`]). The result equals two calls of `build`,
+    /// index for index.
+    pub fn build_with_static(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        assert!(grid.same_cells(static_grid), "grids with different cells");
+        if grid.domain().periodic != [false; 3] {
+            Self::build_with_static_impl::<true>(grid, x, class, radius, static_grid, static_x)
+        } else {
+            Self::build_with_static_impl::<false>(grid, x, class, radius, static_grid, static_x)
+        }
+    }
+
+    fn build_with_static_impl<const PERIODIC: bool>(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        let domain = *grid.domain();
+        let n = x.len();
+        let nc = radius.len();
+        // Squared pair radii `max(r_a, r_b)^2`, computed as `build` does (`r * r`).
+        let mut r2 = vec![0.0; nc * nc];
+        for a in 0..nc {
+            for b in 0..nc {
+                let r = radius[a].max(radius[b]);
+                r2[a * nc + b] = r * r;
+            }
+        }
+        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let identity = grid.order_is_identity();
+        let order = grid.order();
+        let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|blk| {
+                let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut idx = Compact::with_capacity(range.len() * 36 + 1024);
+                let mut scounts = Vec::with_capacity(range.len());
+                let mut sidx = Compact::with_capacity(range.len() * 4 + 1024);
+                for i in range {
+                    let xi = x[i];
+                    let ci = class(i);
+                    let ri = radius[ci].max(0.0);
+                    let rs2 = ri * ri;
+                    let row = &r2[ci * nc..(ci + 1) * nc];
+                    let (before, sbefore) = (idx.len, sidx.len);
+                    let st = grid.stencil(xi);
+                    for &c in st.cells() {
+                        let span = grid.cell_span(c);
+                        idx.reserve(span.len());
+                        if identity {
+                            // Points stored in grid order: a cell is a contiguous index range.
+                            for (j, &xj) in x[span.clone()].iter().enumerate() {
+                                let j = j + span.start;
+                                let d2 = sep::<PERIODIC>(&domain, xi, xj).length_squared();
+                                let lim = if single { row[0] } else { row[class(j)] };
+                                idx.put(j as u32, (d2 < lim) & (j != i));
+                            }
+                        } else {
+                            for &j in &order[span] {
+                                let d2 =
+                                    sep::<PERIODIC>(&domain, xi, x[j as usize]).length_squared();
+                                let lim = if single {
+                                    row[0]
+                                } else {
+                                    row[class(j as usize)]
+                                };
+                                idx.put(j, (d2 < lim) & (j as usize != i));
+                            }
+                        }
+                        let pts = static_grid.cell_points(c);
+                        sidx.reserve(pts.len());
+                        for &b in pts {
+                            let d2 =
+                                sep::<PERIODIC>(&domain, xi, static_x[b as usize]).length_squared();
+                            sidx.put(b, d2 < rs2);
+                        }
+                    }
+                    counts.push((idx.len - before) as u32);
+                    scounts.push((sidx.len - sbefore) as u32);
+                }
+                ((counts, idx.into_vec()), (scounts, sidx.into_vec()))
+            })
+            .collect();
+        let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
+        (Self::assemble(n, fluid), Self::assemble(n, stat))
+    }
+
+    /// Exact lists from superset lists (Verlet lists built with a skin by
+    /// [`NeighborLists::build_with_static`]): keeps, in their order, the pairs that pass the
+    /// radius tests of `build_with_static` with radii `radius` at positions `x`.
+    pub fn filter_with_static(
+        lists: &Self,
+        static_lists: &Self,
+        domain: &Domain,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        if domain.is_periodic() {
+            Self::filter_impl::<true>(lists, static_lists, domain, x, class, radius, static_x)
+        } else {
+            Self::filter_impl::<false>(lists, static_lists, domain, x, class, radius, static_x)
+        }
+    }
+
+    fn filter_impl<const PERIODIC: bool>(
+        lists: &Self,
+        static_lists: &Self,
+        domain: &Domain,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_x: &[Vec3],
+    ) -> (Self, Self) {
+        let n = x.len();
+        debug_assert!(lists.len() == n && static_lists.len() == n);
+        let nc = radius.len();
+        let mut r2 = vec![0.0; nc * nc];
+        for a in 0..nc {
+            for b in 0..nc {
+                let r = radius[a].max(radius[b]);
+                r2[a * nc + b] = r * r;
+            }
+        }
+        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|blk| {
+                let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut idx = Vec::with_capacity(range.len() * 40);
+                let mut scounts = Vec::with_capacity(range.len());
+                let mut sidx = Vec::with_capacity(range.len() * 40);
+                for i in range {
+                    let xi = x[i];
+                    let ci = class(i);
+                    let ri = radius[ci].max(0.0);
+                    let rs2 = ri * ri;
+                    let row = &r2[ci * nc..(ci + 1) * nc];
+                    let (before, sbefore) = (idx.len(), sidx.len());
+                    for &j in lists.of(i) {
+                        let d2 = sep::<PERIODIC>(domain, xi, x[j as usize]).length_squared();
+                        let lim = if single {
+                            row[0]
+                        } else {
+                            row[class(j as usize)]
+                        };
+                        if d2 < lim {
+                            idx.push(j);
+                        }
+                    }
+                    for &b in static_lists.of(i) {
+                        let d2 = sep::<PERIODIC>(domain, xi, static_x[b as usize]).length_squared();
+                        if d2 < rs2 {
+                            sidx.push(b);
+                        }
+                    }
+                    counts.push((idx.len() - before) as u32);
+                    scounts.push((sidx.len() - sbefore) as u32);
+                }
+                ((counts, idx), (scounts, sidx))
+            })
+            .collect();
+        let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
+        (Self::assemble(n, fluid), Self::assemble(n, stat))
+    }
+
+    /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
+    /// `b`, in the order in which [`NeighborLists::build`] with queries `targets` and the
+    /// points of `query_grid` would list them (the lists must come from a symmetric radius
+    /// test, as `build_with_static`'s static lists; then the result equals that `build`).
+    /// `query_x` are the positions the query grid was last updated with.
+    pub fn transpose(
+        &self,
+        n_targets: usize,
+        query_grid: &NeighborGrid,
+        query_x: &[Vec3],
+        target_x: &[Vec3],
+    ) -> Self {
+        // Counting sort by target: each list in ascending query index.
+        let mut offsets = vec![0u32; n_targets + 1];
+        for &b in &self.indices {
+            offsets[b as usize + 1] += 1;
+        }
+        for b in 0..n_targets {
+            offsets[b + 1] += offsets[b];
+        }
+        let mut cursor = offsets.clone();
+        let mut indices = vec![0u32; self.indices.len()];
+        for i in 0..self.len() {
+            for &b in self.of(i) {
+                let c = &mut cursor[b as usize];
+                indices[*c as usize] = i as u32;
+                *c += 1;
+            }
+        }
+        // Then by the visiting order of the query cells seen from the target; within one
+        // cell the grid lists points in index order, which the counting sort kept.
+        let mut rest: &mut [u32] = &mut indices;
+        let mut segments = Vec::with_capacity(n_targets);
+        for b in 0..n_targets {
+            let (seg, tail) = rest.split_at_mut((offsets[b + 1] - offsets[b]) as usize);
+            segments.push(seg);
+            rest = tail;
+        }
+        segments.into_par_iter().enumerate().for_each(|(b, seg)| {
+            if seg.len() > 1 {
+                let qc = query_grid.cell_of(target_x[b]);
+                seg.sort_unstable_by_key(|&i| {
+                    (
+                        query_grid.visit_key(qc, query_grid.cell_of(query_x[i as usize])),
+                        i,
+                    )
+                });
+            }
+        });
+        Self { offsets, indices }
+    }
+
+    /// Concatenates per-block results in block order (thread-count independent).
+    fn assemble(n: usize, blocks: Vec<Block>) -> Self {
         let mut offsets = Vec::with_capacity(n + 1);
-        let mut indices = Vec::with_capacity(total);
         offsets.push(0u32);
-        for (counts, idx) in blocks {
-            let mut o = *offsets.last().unwrap();
-            for c in counts {
+        let mut o = 0u32;
+        for (counts, _) in &blocks {
+            for &c in counts {
                 o += c;
                 offsets.push(o);
             }
-            indices.extend_from_slice(&idx);
         }
+        let mut indices = vec![0u32; o as usize];
+        let mut rest: &mut [u32] = &mut indices;
+        let mut dst = Vec::with_capacity(blocks.len());
+        for (_, idx) in &blocks {
+            let (d, tail) = rest.split_at_mut(idx.len());
+            dst.push(d);
+            rest = tail;
+        }
+        dst.into_par_iter()
+            .zip(blocks.par_iter())
+            .for_each(|(d, (_, idx))| d.copy_from_slice(idx));
         Self { offsets, indices }
     }
 
@@ -232,4 +558,77 @@ mod tests {
     }
 
     use super::super::GridError;
+
+    /// `build_with_static` and `transpose` give exactly the lists (contents and order) of
+    /// separate `build` calls, with two radius classes, periodic or not.
+    fn check_fused(domain: Domain, seed: u64) {
+        let mut rng = Rng(seed);
+        let x: Vec<Vec3> = (0..900).map(|_| rng.vec(domain.min, domain.max)).collect();
+        let s: Vec<Vec3> = (0..700).map(|_| rng.vec(domain.min, domain.max)).collect();
+        let radius = [0.08, 0.08 / 3f64.cbrt()];
+        let class = |i: usize| usize::from(i % 3 == 1);
+        let mut grid = NeighborGrid::new(domain, 0.08).unwrap();
+        grid.update(&x);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let (f, b) = NeighborLists::build_with_static(&grid, &x, class, &radius, &sgrid, &s);
+        let rf = |i: usize| radius[class(i)];
+        let f0 = NeighborLists::build(&grid, &x, rf, &x, rf, true);
+        let b0 = NeighborLists::build(&sgrid, &x, rf, &s, |_| 0.0, false);
+        let w0 = NeighborLists::build(&grid, &s, |_| 0.0, &x, rf, false);
+        assert_eq!((&f.offsets, &f.indices), (&f0.offsets, &f0.indices));
+        assert_eq!((&b.offsets, &b.indices), (&b0.offsets, &b0.indices));
+        let w = b.transpose(s.len(), &grid, &x, &s);
+        assert_eq!((&w.offsets, &w.indices), (&w0.offsets, &w0.indices));
+        assert!(w.pair_count() > 1000);
+    }
+
+    /// Lists built with a skin, after the points moved by less than half of it, filter to the
+    /// exact neighbour sets.
+    #[test]
+    fn skin_lists_filter_to_exact_sets() {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3));
+        let mut rng = Rng(11);
+        let x0: Vec<Vec3> = (0..900).map(|_| rng.vec(d.min, d.max)).collect();
+        let s: Vec<Vec3> = (0..700).map(|_| rng.vec(d.min, d.max)).collect();
+        let (radius, skin) = ([0.08, 0.08 / 3f64.cbrt()], 0.02);
+        let class = |i: usize| usize::from(i % 3 == 1);
+        let wide = radius.map(|r| r + skin);
+        let mut grid = NeighborGrid::new(d, 0.08 + skin).unwrap();
+        grid.update(&x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let (v, vs) = NeighborLists::build_with_static(&grid, &x0, class, &wide, &sgrid, &s);
+        let x: Vec<Vec3> = x0
+            .iter()
+            .map(|&p| d.wrap(p + rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize() * 0.0099))
+            .map(|p| p.clamp(d.min, d.max))
+            .collect();
+        let (f, b) = NeighborLists::filter_with_static(&v, &vs, &d, &x, class, &radius, &s);
+        let rf = |i: usize| radius[class(i)];
+        let mut g2 = NeighborGrid::new(d, 0.08).unwrap();
+        g2.update(&x);
+        let mut sg2 = g2.clone();
+        sg2.update(&s);
+        let f0 = NeighborLists::build(&g2, &x, rf, &x, rf, true);
+        let b0 = NeighborLists::build(&sg2, &x, rf, &s, |_| 0.0, false);
+        for i in 0..x.len() {
+            let sorted = |l: &[u32]| {
+                let mut v = l.to_vec();
+                v.sort();
+                v
+            };
+            assert_eq!(sorted(f.of(i)), sorted(f0.of(i)), "fluid list {i}");
+            assert_eq!(sorted(b.of(i)), sorted(b0.of(i)), "static list {i}");
+        }
+    }
+
+    #[test]
+    fn fused_and_transposed_lists_equal_separate_builds() {
+        check_fused(Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3)), 3);
+        check_fused(
+            Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.17, 0.3)).with_periodic([true, true, false]),
+            4,
+        );
+    }
 }
