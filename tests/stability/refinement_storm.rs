@@ -101,6 +101,10 @@ fn storm(min_age: u32) -> (super::RunStats, Option<sph_core::StepError>, Vec<u64
         dist_split: 0.0,
         dist_merge: 1e-9,
         min_age,
+        // The paper's instantaneous events, so the per-layer counts follow from the event
+        // counts alone (mass blending keeps parents alive for `blend_steps`; it is tested in
+        // sph-wavelet).
+        blend_steps: 1,
         ..AdaptivityConfig::default()
     };
     install(&mut sim, config).unwrap();

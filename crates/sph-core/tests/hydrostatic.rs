@@ -11,7 +11,11 @@ use sph_core::{Layer, Real, Simulation};
 struct Measured {
     rms_pressure: Real,
     bias: Real,
+    /// Mean `|rho - rho_exact| / rho0`, with `rho_exact` from Tait's equation at the exact
+    /// pressure: the hydrostatic compression itself (up to 1 % at the floor) is not an error.
     mean_density_error: Real,
+    /// Mean `|rho - rho0| / rho0`, for the record.
+    mean_density_deviation: Real,
     max_speed: Real,
 }
 
@@ -26,14 +30,22 @@ fn measure(sim: &Simulation, depth: Real, pick: impl Fn(usize) -> bool) -> Measu
     let g = sim.params().gravity.length();
     let idx: Vec<usize> = (0..p.len()).filter(|&i| pick(i)).collect();
     let n = idx.len() as Real;
+    let exact_p = |i: usize| interp(&zh, &ph, p.x[i].z / depth) * rho0 * g * depth;
+    let stiffness = sim.params().fluid.stiffness();
+    let exact_rho = |i: usize| rho0 * (1.0 + exact_p(i) / stiffness).powf(1.0 / 7.0);
     let err: Vec<Real> = idx
         .iter()
-        .map(|&i| p.pressure[i] / (rho0 * g * depth) - interp(&zh, &ph, p.x[i].z / depth))
+        .map(|&i| (p.pressure[i] - exact_p(i)) / (rho0 * g * depth))
         .collect();
     Measured {
         rms_pressure: (err.iter().map(|e| e * e).sum::<Real>() / n).sqrt(),
         bias: err.iter().sum::<Real>() / n,
         mean_density_error: idx
+            .iter()
+            .map(|&i| (p.density[i] - exact_rho(i)).abs() / rho0)
+            .sum::<Real>()
+            / n,
+        mean_density_deviation: idx
             .iter()
             .map(|&i| (p.density[i] / rho0 - 1.0).abs())
             .sum::<Real>()
@@ -44,18 +56,19 @@ fn measure(sim: &Simulation, depth: Real, pick: impl Fn(usize) -> bool) -> Measu
 
 fn report(what: &str, sim: &Simulation, m: &Measured, vref: Real) {
     println!(
-        "{what}: {} particles, RMS pressure error {:.4} (bias {:+.4}), mean density error {:.5}, max speed {:.5} m/s ({:.3} % of sqrt(gH))",
+        "{what}: {} particles, RMS pressure error {:.4} (bias {:+.4}), mean density error {:.5} (|rho/rho0 - 1| {:.5}), max speed {:.5} m/s ({:.3} % of sqrt(gH))",
         sim.particles().len(),
         m.rms_pressure,
         m.bias,
         m.mean_density_error,
+        m.mean_density_deviation,
         m.max_speed,
         100.0 * m.max_speed / vref
     );
 }
 
 const DEPTH: Real = 0.9;
-const SETTLE: Real = 8.0 * 0.948_683_298_050_513_8; // 8 sqrt(H/g)
+const SETTLE: Real = 12.0 * 0.948_683_298_050_513_8; // 12 sqrt(H/g)
 
 #[test]
 fn still_tank_matches_hydrostatic_pressure() {
@@ -81,7 +94,9 @@ fn still_tank_matches_hydrostatic_pressure() {
 /// the layer interface beyond the bound of the uniform tank.
 #[test]
 fn two_layer_tank_matches_hydrostatic_pressure() {
-    let mut sim = hydrostatic_tank(0.03, 1.0, DEPTH, true);
+    // Coarser than the uniform tank (0.045 m Large, 0.031 m Small): the Small half has three
+    // times the particles and a 1.44 times smaller step.
+    let mut sim = hydrostatic_tank(0.045, 1.0, DEPTH, true);
     sim.run_until(SETTLE).unwrap();
     let vref = DEPTH.sqrt();
     let all = measure(&sim, DEPTH, |_| true);

@@ -102,6 +102,7 @@ pub(crate) fn estimate(
     solids: &[SolidRegion],
     extra_columns: u64,
     output_columns: u64,
+    refinement_growth: u64,
 ) -> Estimate {
     let layers = params.layers();
     let per_region: Vec<u64> = fluid
@@ -134,7 +135,10 @@ pub(crate) fn estimate(
         // the step's temporaries (keep mask, sort buffers) and one output frame
         + 16 + 4 * output_columns;
     let per_boundary = 24 + 8 + 20;
+    // With adaptivity every Large particle may split into `n` Small ones (and, while a split
+    // blends, parent and children coexist), so the bytes allow for that growth.
     let bytes = per_layer[0]
+        .saturating_mul(refinement_growth)
         .saturating_add(per_layer[1])
         .saturating_mul(per_fluid)
         .saturating_add(boundary.saturating_mul(per_boundary))

@@ -562,7 +562,8 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         .iter()
         .map(|f| f.columns().len() as u64)
         .sum::<u64>();
-    let est = estimate::estimate(&params, &fluid, &solids, extra, out_cols);
+    let growth = adaptivity.map_or(1, |_| params.split_count as u64 + 1);
+    let est = estimate::estimate(&params, &fluid, &solids, extra, out_cols, growth);
     for (r, n) in fluid.iter().zip(&est.per_region) {
         if *n == 0 {
             return Err(SceneError::invalid(

@@ -67,20 +67,24 @@ pub fn interp(xs: &[Real], ys: &[Real], x: Real) -> Real {
 /// Gravity is ramped in over `2 sqrt(H/g)` (pysph's `tdamp`). `small_below` fills the lower
 /// half of the column with Small particles and the upper half with Large ones.
 ///
-/// The support is 2.2 spacings (smoothing length 1.1 dx): at 2.0 the cubic spline's
-/// lattice gradient sum `-sum V x_z dW/dz` is 1.020 instead of 1, which shows as a uniform
-/// 2 % pressure deficit in this test (measured: RMS 1.99 %, bias -2.0 %); at 2.2 it is 1.0016.
+/// Kernel: Wendland C2 with a support of 3 spacings. With the default cubic spline at 2
+/// spacings the lattice gradient sum `-sum V x_z dW/dz` is 1.020 instead of 1, which shows as
+/// a uniform 2 % pressure deficit here (measured: RMS 2.16 %, bias -2.0 %, max speed 0.35 %
+/// of sqrt(gH)); at 2.2 spacings the sum is 1.0016 but the lattice rearranges under load
+/// (RMS 3.3 %, max speed 2.7 %). Wendland C2 at 3 spacings: sum 0.9975, no rearrangement.
 pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bool) -> Simulation {
-    let support_factor = 2.2;
+    let support_factor = 3.0;
     let slab = (2.0 * support_factor * spacing / spacing).ceil() * spacing;
-    let margin = 3.0 * spacing;
+    // Room for walls one Large support thick at the Small spacing.
+    let margin = 4.0 * spacing;
     let domain = Domain::new(
         Vec3::new(-margin, 0.0, -margin),
-        Vec3::new(width + margin, slab, depth * 1.5),
+        Vec3::new(width + margin, slab, depth * 1.4 + margin),
     )
     .with_periodic([false, true, false]);
     let mut p = SimParams::new(domain, spacing);
     p.support_factor = support_factor;
+    p.kernel = sph_core::KernelKind::WendlandC2;
     p.gravity = Vec3::new(0.0, 0.0, -1.0);
     let vref = depth.sqrt();
     p.fluid.speed_of_sound = 10.0 * vref;
