@@ -45,11 +45,14 @@ fn split_and_merge_every_step_for_1000_steps() {
                 stats.max_compression
             );
         }
-        // FIXME: the current behaviour, a late detection.
+        // FIXME: the current behaviour, a detected failure. Since over-compression (> 30 %) is
+        // a detected failure it comes at step 55, before any particle escapes (it used to be
+        // a silent escape from step 275 and `SupersonicParticle` at step 728).
         Some(e) => assert!(
             matches!(
                 e,
                 sph_core::StepError::SupersonicParticle { .. }
+                    | sph_core::StepError::Overcompressed { .. }
                     | sph_core::StepError::NonFinite { .. }
             ),
             "{e}"
@@ -77,6 +80,7 @@ fn storm_without_min_age_is_stable_or_detected() {
             matches!(
                 e,
                 sph_core::StepError::SupersonicParticle { .. }
+                    | sph_core::StepError::Overcompressed { .. }
                     | sph_core::StepError::NonFinite { .. }
             ),
             "{e}"

@@ -8,7 +8,11 @@ use sph_core::{Real, SurfaceTensionConfig, SurfaceTensionModel, Vec3};
 /// Bits of positions, velocities and every colour-field column after 40 steps of a cube of
 /// 6^3 particles with a velocity field, surface tension and air resistance.
 fn run(model: SurfaceTensionModel) -> Vec<u64> {
-    let mut sim = cube(zero_g_params(1.0, 0.1, 10.0), 3);
+    // A deliberately rough flow (the converging velocity field compresses the cube by 35 %):
+    // this test is about thread independence, so the over-compression check is lifted.
+    let mut params = zero_g_params(1.0, 0.1, 10.0);
+    params.max_compression = 10.0;
+    let mut sim = cube(params, 3);
     let p = sim.particles_mut();
     for (x, v) in p.x.iter().zip(p.v.iter_mut()) {
         *v = Vec3::new(x.x, -0.5 * x.y, 0.3 * x.z + 0.2 * x.x);
