@@ -61,22 +61,7 @@ fn two_blocks_collide_at_20_m_s() {
     );
     assert!(err.is_none(), "impact must run stably: {err:?}");
     assert!(max_p < 1e-9 * m * v, "momentum {max_p}");
-    assert!(
-        stats.max_energy <= e0 + 0.02 * ke0,
-        "energy rose by {:.3} % of KE0",
-        100.0 * (stats.max_energy - e0) / ke0
-    );
-    assert!(
-        stats.max_compression < 0.2,
-        "compression {}",
-        stats.max_compression
-    );
-    assert!(
-        stats.max_speed < 0.5 * 10.0 * v,
-        "speed {}",
-        stats.max_speed
-    );
-    assert_eq!(stats.removed, 0);
+    assert_impact_bounds(&stats, e0, ke0, 0.02, v);
     // The blocks did meet: the fluid was compressed well beyond lattice noise.
     assert!(stats.max_compression > 0.02, "no impact happened");
 }
@@ -145,8 +130,16 @@ fn drop_column(model: BoundaryModel, energy_margin: Real) {
         100.0 * (stats.max_energy - e0) / ke0
     );
     assert!(err.is_none(), "drop must run stably: {err:?}");
+    assert_impact_bounds(&stats, e0, ke0, energy_margin, v);
+    assert!(max_pen < 0.5 * s, "penetration {max_pen}");
+    assert!(stats.max_compression > 0.02, "no impact happened");
+}
+
+/// The bounds every impact keeps: total energy at most its start plus `margin` of the impact's
+/// kinetic energy, compression below 20 %, speeds below half of c0 = 10 v, no particle lost.
+fn assert_impact_bounds(stats: &RunStats, e0: f64, ke0: f64, margin: f64, v: f64) {
     assert!(
-        stats.max_energy <= e0 + energy_margin * ke0,
+        stats.max_energy <= e0 + margin * ke0,
         "energy rose by {:.3} % of KE0",
         100.0 * (stats.max_energy - e0) / ke0
     );
@@ -161,6 +154,4 @@ fn drop_column(model: BoundaryModel, energy_margin: Real) {
         stats.max_speed
     );
     assert_eq!(stats.removed, 0);
-    assert!(max_pen < 0.5 * s, "penetration {max_pen}");
-    assert!(stats.max_compression > 0.02, "no impact happened");
 }

@@ -48,22 +48,15 @@ fn split_and_merge_every_step_for_1000_steps() {
         // FIXME: the current behaviour, a detected failure. Since over-compression (> 30 %) is
         // a detected failure it comes at step 55, before any particle escapes (it used to be
         // a silent escape from step 275 and `SupersonicParticle` at step 728).
-        Some(e) => assert!(
-            matches!(
-                e,
-                sph_core::StepError::SupersonicParticle { .. }
-                    | sph_core::StepError::Overcompressed { .. }
-                    | sph_core::StepError::NonFinite { .. }
-            ),
-            "{e}"
-        ),
+        Some(e) => assert_blow_up_detected(&e),
     }
 }
 
 /// The same storm with `min_age = 0`: a particle may split and its children merge back on
 /// the next step. This must be stable or end in a detected error; it is the latter: children
-/// merged at once stack onto their neighbours (compression reaches ~0.7) and the run fails
-/// with `SupersonicParticle` at step 76. Until refinement keeps `min_age = 0` stable, this
+/// merged at once stack onto their neighbours and the run fails with `Overcompressed` at
+/// step 4 (before the over-compression check: compression ~0.7, `SupersonicParticle` at
+/// step 76). Until refinement keeps `min_age = 0` stable, this
 /// asserts the detection: the error comes before 1,000 steps, every step before it kept the
 /// bookkeeping (checked in [`storm`]) and the mass.
 #[test]
@@ -76,16 +69,21 @@ fn storm_without_min_age_is_stable_or_detected() {
             "ran 1,000 steps but compression reached {}",
             stats.max_compression
         ),
-        Some(e) => assert!(
-            matches!(
-                e,
-                sph_core::StepError::SupersonicParticle { .. }
-                    | sph_core::StepError::Overcompressed { .. }
-                    | sph_core::StepError::NonFinite { .. }
-            ),
-            "{e}"
-        ),
+        Some(e) => assert_blow_up_detected(&e),
     }
+}
+
+/// The errors that report a blow-up (not a CFL violation of a fixed step).
+fn assert_blow_up_detected(e: &sph_core::StepError) {
+    assert!(
+        matches!(
+            e,
+            sph_core::StepError::SupersonicParticle { .. }
+                | sph_core::StepError::Overcompressed { .. }
+                | sph_core::StepError::NonFinite { .. }
+        ),
+        "{e}"
+    );
 }
 
 /// Runs the storm for 1,000 steps; returns the stats, the error, the steps without both a

@@ -18,27 +18,14 @@
 #[path = "../../sph-core/tests/common/mod.rs"]
 mod common;
 
-use common::{MM_A, martin_moyce, surge_error, surge_history};
-use sph_core::{FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3};
+use common::{martin_moyce, martin_moyce_builder, surge_error, surge_history};
+use sph_core::{Real, SimParams, Simulation};
 use sph_wavelet::refine::{AdaptivityConfig, install};
 
 const TANK: Real = 0.3;
 
 fn build(p: SimParams, boundary_spacing: Real) -> Simulation {
-    let slab = p.domain.max.y;
-    SimulationBuilder::new(p)
-        .fluid_block(FluidBlock {
-            min: Vec3::ZERO,
-            max: Vec3::new(MM_A, slab, 2.0 * MM_A),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 0,
-        })
-        .solid(Solid::Tank {
-            min: Vec3::ZERO,
-            max: Vec3::new(TANK, slab, 2.5 * MM_A),
-            open_top: true,
-        })
+    martin_moyce_builder(p, TANK)
         .boundary_spacing(boundary_spacing)
         .build()
         .expect("Martin & Moyce scene builds")

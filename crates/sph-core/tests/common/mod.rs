@@ -314,6 +314,13 @@ pub fn martin_moyce(across: usize, tank_len: Real) -> SimParams {
 
 /// Builds the Martin & Moyce scene from its parameters.
 pub fn martin_moyce_sim(p: SimParams, tank_len: Real) -> Simulation {
+    martin_moyce_builder(p, tank_len)
+        .build()
+        .expect("Martin & Moyce scene builds")
+}
+
+/// The Martin & Moyce column and tank, for callers that set more on the builder.
+pub fn martin_moyce_builder(p: SimParams, tank_len: Real) -> SimulationBuilder {
     let slab = p.domain.max.y;
     SimulationBuilder::new(p)
         .fluid_block(FluidBlock {
@@ -328,8 +335,6 @@ pub fn martin_moyce_sim(p: SimParams, tank_len: Real) -> Simulation {
             max: Vec3::new(tank_len, slab, 2.5 * MM_A),
             open_top: true,
         })
-        .build()
-        .expect("Martin & Moyce scene builds")
 }
 
 /// The surge front: the largest x of a fluid particle with at least `min_neighbors` fluid
