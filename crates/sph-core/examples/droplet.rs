@@ -2,8 +2,8 @@
 //! mode-2 oscillation of a drop stretched 5 % along z against Rayleigh's
 //! `omega^2 = 8 sigma / (rho R^3)`, and the pressure inside against Laplace's `2 sigma / R`.
 //!
-//! `cargo run --release -p sph-core --example droplet -- [r_over_s=8] [mu=0.02] [alpha=0]
-//! [support=2.5] [kernel=wendland_c2] [c0=15] [eps=0.05] [t_end=5] [model=brackbill1992]
+//! `cargo run --release -p sph-core --example droplet -- [r_over_s=8] [mu=0] [alpha=1]
+//! [support=2.5] [kernel=wendland_c2] [c0=15] [eps=0.05] [t_end=7] [model=brackbill1992]
 //! [negative_pressure=keep]`; several `r_over_s=6,8,10` run one after the other.
 #![allow(missing_docs)]
 
@@ -56,21 +56,45 @@ fn main() {
         let t0 = std::time::Instant::now();
         let r = run_drop(&setup);
         let crossings: Vec<String> = r.crossings.iter().map(|c| format!("{c:.3}")).collect();
+        let pct = |e: Option<Real>| e.map_or("-".into(), |e| format!("{:+.1} %", 100.0 * e));
         println!(
-            "R/s {r_over_s}: N {} steps {} ({:.1} s wall); crossings [{}]; period {} vs \
-             Rayleigh {:.4} (error {}); inner pressure {:.3} vs 2 sigma/R {:.3}; shed in relaxation {}, escaped {}",
+            "R/s {r_over_s}: N {} steps {} ({:.1} s wall); R nominal {:.4}, measured {:.4} \
+             (rho_core {:.4}); Rayleigh period {:.4}",
             r.n,
             r.steps,
             t0.elapsed().as_secs_f64(),
-            crossings.join(", "),
-            r.period.map_or("none".into(), |p| format!("{p:.4}")),
+            r.r_nominal,
+            r.r_eff,
+            r.rho_core,
             r.analytic,
-            r.error()
-                .map_or("-".into(), |e| format!("{:.1} %", 100.0 * e)),
+        );
+        if let Some(f) = r.fit {
+            println!(
+                "  fit: period {:.4} (error {}), decay rate {:.4}, undamped period {:.4} \
+                 (error {}), amplitude {:.5}, offset {:.5}, drift {:.2e}, rms {:.2e}",
+                2.0 * std::f64::consts::PI / f.omega,
+                pct(r.error()),
+                f.gamma,
+                r.period_undamped().unwrap(),
+                pct(r.error_undamped()),
+                f.amplitude,
+                f.offset,
+                f.drift,
+                f.rms,
+            );
+        }
+        println!(
+            "  crossings [{}]: period {} (error {}); inner pressure {:.3} vs 2 sigma/R {:.3}; \
+             shed in relaxation {}, escaped {} (first at {})",
+            crossings.join(", "),
+            r.period_crossings
+                .map_or("none".into(), |p| format!("{p:.4}")),
+            pct(r.error_crossings()),
             r.inner_pressure,
             2.0 / r.r_eff,
             r.shed,
             r.escaped,
+            r.first_escape.map_or("-".into(), |t| format!("{t:.2}")),
         );
         if trace {
             for (t, q) in &r.samples {

@@ -58,20 +58,21 @@ fn cube_relaxes_to_sphere() {
 }
 
 /// Mode-2 oscillation of a drop (R = 1, relaxed for 1 time unit, particles it shed then removed,
-/// then given the velocity
-/// `omega eps (-x/2, -y/2, z)`, eps = 0.05) against the Rayleigh period
-/// 2 pi / sqrt(8 sigma / (rho R^3)) (`shared/refdata/analytic_droplet_oscillation_frequencies
-/// .csv`, row dim 3, mode 2: 2.2214 s for R = 1), period from the zero crossings of
-/// `Izz - (Ixx + Iyy)/2` over 4 time units; and the pressure inside against `2 sigma / R`.
+/// then given the velocity `omega eps (-x/2, -y/2, z)`, eps = 0.05) against the Rayleigh
+/// period 2 pi / sqrt(8 sigma / (rho R^3)) (`shared/refdata/analytic_droplet_oscillation_
+/// frequencies.csv`, row dim 3, mode 2: 2.2214 s for R = 1), with `rho R^3 = 3 M / (4 pi)`
+/// from the drop's mass. The period comes from a least-squares fit of a damped cosine to
+/// `Q = Izz - (Ixx + Iyy)/2` of the drop's particles over 7 time units (about 3 periods); the
+/// fit's decay rate `gamma` gives the undamped period `2 pi / sqrt(omega^2 + gamma^2)` that is
+/// compared with the inviscid theory (the artificial viscosity alpha = 1 damps the mode at
+/// gamma ~ 0.5 here, which lengthens the period by 1.5 %).
 ///
-/// The CI resolution is R/s = 6 (912 particles), which reaches a period error of 17 % (period
-/// 1.85 vs 2.23) and an inner pressure 1.27 times Laplace's. The 15 % bound of issue #5 is met
-/// at R/s = 8 (2176 particles, too slow here: about 35 s alone on a loaded 2-core machine), in
-/// `cargo run --release -p sph-core --example droplet -- r_over_s=6,8`: period 2.37 vs 2.24,
-/// error 5.9 %, inner pressure 1.996 vs 1.990. The error does not keep shrinking: at R/s = 10
-/// (4224 particles) 16 particles are thrown off during the oscillation and the period is
-/// 2.51 vs 2.23 (12.5 %), inner pressure 2.40 vs 1.99. The bounds below are the R/s = 6
-/// numbers with a small margin, so a regression shows.
+/// Measured (`cargo run --release -p sph-core --example droplet -- r_over_s=6,8,10`), undamped
+/// period error -7.2 %, -7.0 %, -6.0 % at R/s = 6, 8, 10; damped period -5.8 %, -6.1 %, -5.5 %.
+/// The CI resolution is R/s = 6 (912 particles). The inner pressure (particles within R/2,
+/// second half) is 2.46 against 2 sigma/R = 2.00: it measures the summation density of a
+/// disordered interior more than the surface force (with c0 = 15, `dp = c0^2 drho`, so a
+/// density bias of 0.2 % is 0.45 in pressure), hence the loose bound.
 #[test]
 fn droplet_period_and_laplace_pressure() {
     let csv = read_csv("analytic_droplet_oscillation_frequencies.csv");
@@ -82,24 +83,41 @@ fn droplet_period_and_laplace_pressure() {
         .expect("3-D mode-2 row for R = sigma = rho = 1");
     let setup = DropSetup::standard(6.0);
     let r = run_drop(&setup);
-    // The analytic period for the drop's volume-equivalent radius, checked against the table.
-    assert!((r.analytic / r.r_eff.powf(1.5) - row[7]).abs() < 1e-6 * row[7]);
+    // The analytic period for the drop's mass-equivalent radius, checked against the table.
+    let r_mass = (3.0 * r.mass / (4.0 * PI)).cbrt();
+    assert!((r.analytic / r_mass.powf(1.5) - row[7]).abs() < 1e-6 * row[7]);
     let laplace = 2.0 / r.r_eff;
+    let fit = r.fit.expect("a damped cosine fits Q");
     println!(
-        "R/s 6: N {}, crossings {:?}, period {:?} vs Rayleigh {:.4} (error {:?}); \
-         inner pressure {:.3} vs 2 sigma/R {laplace:.3}; shed {}, escaped {}",
+        "R/s 6: N {}, fit {fit:?}: period {:?} (error {:?}), undamped {:?} (error {:?}) vs \
+         Rayleigh {:.4}; crossings {:?}; inner pressure {:.3} vs 2 sigma/R {laplace:.3}; \
+         shed {}, escaped {}",
         r.n,
-        r.crossings,
-        r.period,
-        r.analytic,
+        r.period(),
         r.error(),
+        r.period_undamped(),
+        r.error_undamped(),
+        r.analytic,
+        r.crossings,
         r.inner_pressure,
         r.shed,
         r.escaped
     );
-    assert!(r.crossings.len() >= 3, "fewer than 3 zero crossings");
-    let err = r.error().unwrap();
-    assert!(err < 0.2, "period {:?} vs {}: {err}", r.period, r.analytic);
+    // A clean oscillation: the residual is small against the amplitude (measured 0.01).
+    assert!(
+        fit.rms < 0.1 * fit.amplitude,
+        "fit rms {} vs amplitude {}",
+        fit.rms,
+        fit.amplitude
+    );
+    // Issue #5 bound: within 15 %.
+    let err = r.error_undamped().unwrap();
+    assert!(
+        err.abs() < 0.15,
+        "undamped period {:?} vs {}: {err}",
+        r.period_undamped(),
+        r.analytic
+    );
     let p_err = (r.inner_pressure - laplace).abs() / laplace;
     assert!(
         p_err < 0.35,

@@ -40,17 +40,23 @@ pub struct DropSetup {
 
 impl DropSetup {
     /// The set-up of the CI test at `r_over_s` particles per radius.
+    ///
+    /// `alpha = 1`: with `alpha = 0.2` and no physical viscosity the perturbed drop is not
+    /// stable (measured with `examples/droplet.rs alpha=0.2`: the kinetic energy grows from
+    /// 0.005 to 0.5 after about 3.5 time units at R/s = 6 and 8, `Q` grows to 0.19 against an
+    /// amplitude of 0.025, and 16 resp. 108 particles are thrown off), and `mu = 0.05` does not
+    /// stop it at R/s = 8. `t_end = 7`: about three periods for the fit.
     pub fn standard(r_over_s: Real) -> Self {
         Self {
             r_over_s,
             mu: 0.0,
-            alpha: 0.2,
+            alpha: 1.0,
             support_factor: 2.5,
             kernel: KernelKind::CubicSpline,
             c0: 15.0,
             eps: 0.05,
             t_relax: 1.0,
-            t_end: 4.0,
+            t_end: 7.0,
             model: SurfaceTensionModel::Brackbill1992,
             negative_pressure: NegativePressure::Clamp,
         }
@@ -62,20 +68,34 @@ impl DropSetup {
 pub struct DropResult {
     /// Particles of the drop (after the relaxation).
     pub n: usize,
-    /// Volume-equivalent radius `(3 N s^3 / (4 pi))^(1/3)`.
+    /// Nominal volume-equivalent radius `(3 N s^3 / (4 pi))^(1/3)`.
+    pub r_nominal: Real,
+    /// Measured radius `(3 M / (4 pi rho_core))^(1/3)`: the drop's mass `M` over its
+    /// measured inner density.
     pub r_eff: Real,
-    /// Rayleigh mode-2 period for `r_eff`.
+    /// Mass of the drop `M`.
+    pub mass: Real,
+    /// Mean summation density of the particles within `R/2` of the centroid, over the second
+    /// half of the oscillation.
+    pub rho_core: Real,
+    /// Rayleigh mode-2 period `2 pi / sqrt(8 sigma / (rho R^3))` for the measured drop:
+    /// `rho R^3 = 3 M / (4 pi)` whatever the compression, so it needs only the mass.
     pub analytic: Real,
-    /// Zero crossings of `Q = Izz - (Ixx + Iyy) / 2`.
+    /// Zero crossings of `Q - Q0`, `Q = Izz - (Ixx + Iyy) / 2` of the drop particles.
     pub crossings: Vec<Real>,
     /// Period from the crossings: `2 (t_last - t_first) / (count - 1)`, `None` below 3.
-    pub period: Option<Real>,
+    pub period_crossings: Option<Real>,
+    /// Damped-cosine fit of `Q` after the first eighth of a period.
+    pub fit: Option<DampedCosine>,
     /// Time-mean pressure of the particles within `R/2` of the centroid, over the second half.
     pub inner_pressure: Real,
     /// Particles farther than `1.3 R` from the centroid after the relaxation, removed.
     pub shed: usize,
-    /// Particles farther than `1.5 R` from the centroid at the end.
+    /// Particles farther than `1.5 R` from the drop's centroid at the end; they are left out
+    /// of `Q` from the moment they leave.
     pub escaped: usize,
+    /// Time (since the perturbation) the first particle left, if any did.
+    pub first_escape: Option<Real>,
     /// Steps taken.
     pub steps: u64,
     /// `(t, Q)` about every 0.05 time units.
@@ -83,11 +103,65 @@ pub struct DropResult {
 }
 
 impl DropResult {
-    /// Relative period error, `None` without a period.
-    pub fn error(&self) -> Option<Real> {
-        self.period
-            .map(|p| (p - self.analytic).abs() / self.analytic)
+    /// Period of the damped-cosine fit, `2 pi / omega`.
+    pub fn period(&self) -> Option<Real> {
+        self.fit.map(|f| 2.0 * PI / f.omega)
     }
+
+    /// Period of the undamped oscillator the fit implies, `2 pi / sqrt(omega^2 + gamma^2)`:
+    /// the inviscid period that a viscous decay `gamma` lengthens (Lamb 1932 §355).
+    pub fn period_undamped(&self) -> Option<Real> {
+        self.fit.map(|f| 2.0 * PI / f.omega0())
+    }
+
+    /// Signed relative error of the fitted period, `None` without a fit.
+    pub fn error(&self) -> Option<Real> {
+        self.period().map(|p| (p - self.analytic) / self.analytic)
+    }
+
+    /// Signed relative error of the undamped period.
+    pub fn error_undamped(&self) -> Option<Real> {
+        self.period_undamped()
+            .map(|p| (p - self.analytic) / self.analytic)
+    }
+
+    /// Signed relative error of the crossing period.
+    pub fn error_crossings(&self) -> Option<Real> {
+        self.period_crossings
+            .map(|p| (p - self.analytic) / self.analytic)
+    }
+}
+
+/// Centroid and mask of the particles within `radius` of the centroid of the particles
+/// within `radius` of `guess` (one refinement).
+fn drop_members(p: &Particles, guess: Vec3, radius: Real) -> (Vec3, Vec<bool>) {
+    let mut c = guess;
+    let mut inside = vec![true; p.len()];
+    for _ in 0..2 {
+        inside = p.x.iter().map(|x| (*x - c).length() < radius).collect();
+        let m = sph_core::reduce::sum_idx(p.len(), |i| if inside[i] { p.mass[i] } else { 0.0 });
+        c = sph_core::reduce::sum_vec(p.len(), |i| {
+            if inside[i] {
+                p.x[i] * p.mass[i]
+            } else {
+                Vec3::ZERO
+            }
+        }) / m;
+    }
+    (c, inside)
+}
+
+/// `Q = Izz - (Ixx + Iyy) / 2` of the second moments about `c` of the particles in `inside`.
+fn quadrupole(p: &Particles, c: Vec3, inside: &[bool]) -> Real {
+    let m = sph_core::reduce::sum_idx(p.len(), |i| if inside[i] { p.mass[i] } else { 0.0 });
+    sph_core::reduce::sum_idx(p.len(), |i| {
+        if inside[i] {
+            let d = p.x[i] - c;
+            p.mass[i] * (d.z * d.z - 0.5 * (d.x * d.x + d.y * d.y))
+        } else {
+            0.0
+        }
+    }) / m
 }
 
 /// Runs the stretched drop of `setup` and measures it.
@@ -101,7 +175,7 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     params.fluid.negative_pressure = setup.negative_pressure;
     let mut sim = stretched_drop(params, 1.0, 0.0);
     let n0 = sim.particles().len();
-    let r_eff = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    let r0 = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
     SurfaceTensionConfig {
         sigma: 1.0,
         threshold: 0.5,
@@ -110,10 +184,6 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     }
     .install(&mut sim)
     .unwrap();
-    let quad = |p: &Particles| {
-        let m = second_moments(p);
-        m[2][2] - 0.5 * (m[0][0] + m[1][1])
-    };
     // Relax the cut lattice to its own equilibrium shape, then give it the mode-2 velocity.
     while sim.time() < setup.t_relax {
         let dt = sim.step().unwrap().dt;
@@ -122,21 +192,17 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     }
     // Particles the cut lattice sheds while relaxing are not part of the drop: drop them,
     // so that they do not dominate the second moments.
-    let c = centroid(sim.particles());
-    let keep: Vec<bool> = sim
-        .particles()
-        .x
-        .iter()
-        .map(|x| (*x - c).length() < 1.3 * r_eff)
-        .collect();
+    let (c, keep) = drop_members(sim.particles(), centroid(sim.particles()), 1.3 * r0);
     let shed = keep.iter().filter(|k| !**k).count();
     sim.particles_mut().retain(&keep);
     let n = sim.particles().len();
-    let r_eff = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
-    let analytic = 2.0 * PI / (8.0 / r_eff.powi(3)).sqrt();
-    let q0 = quad(sim.particles());
-    let omega = (8.0 / r_eff.powi(3)).sqrt();
-    let c = centroid(sim.particles());
+    let r_nominal = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    let mass = sim.particles().total_mass();
+    // Rayleigh: omega^2 = 8 sigma / (rho R^3), rho R^3 = 3 M / (4 pi) (sigma = 1).
+    let omega = (8.0 * 4.0 * PI / (3.0 * mass)).sqrt();
+    let analytic = 2.0 * PI / omega;
+    let all = vec![true; n];
+    let q0 = quadrupole(sim.particles(), c, &all);
     let p = sim.particles_mut();
     for (x, v) in p.x.iter().zip(p.v.iter_mut()) {
         let d = *x - c;
@@ -144,52 +210,62 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     }
     let t0 = sim.time();
     let (mut t, mut q) = (vec![], vec![]);
-    let (mut p_sum, mut p_count) = (0.0, 0usize);
+    let (mut p_sum, mut rho_sum, mut p_count) = (0.0, 0.0, 0usize);
+    let mut first_escape = None;
+    let mut c = c;
+    let mut escaped = 0;
     while sim.time() < t0 + setup.t_end {
         sim.step().unwrap();
         let p = sim.particles();
+        let (cn, inside) = drop_members(p, c, 1.5 * r_nominal);
+        c = cn;
+        escaped = inside.iter().filter(|k| !**k).count();
+        if escaped > 0 && first_escape.is_none() {
+            first_escape = Some(sim.time() - t0);
+        }
         t.push(sim.time() - t0);
-        q.push(quad(p) - q0);
+        q.push(quadrupole(p, c, &inside) - q0);
         if sim.time() > t0 + 0.5 * setup.t_end {
-            let c = centroid(p);
             for i in 0..p.len() {
-                if (p.x[i] - c).length() < 0.5 * r_eff {
+                if (p.x[i] - c).length() < 0.5 * r_nominal {
                     p_sum += p.pressure[i];
+                    rho_sum += p.density[i];
                     p_count += 1;
                 }
             }
         }
     }
+    let rho_core = rho_sum / p_count.max(1) as Real;
     // Q starts at zero: skip the first eighth of a period.
     let skip = t
         .iter()
         .position(|tk| *tk > 0.125 * analytic)
         .unwrap_or(t.len());
     let crossings: Vec<Real> = zero_crossings(&t[skip..], &q[skip..]);
+    let fit = fit_damped_cosine(&t[skip..], &q[skip..], omega);
     let mut samples: Vec<(Real, Real)> = vec![];
     for (tk, qk) in t.iter().zip(&q) {
         if samples.last().is_none_or(|s| *tk >= s.0 + 0.05) {
             samples.push((*tk, *qk));
         }
     }
-    let period = (crossings.len() >= 3).then(|| {
+    let period_crossings = (crossings.len() >= 3).then(|| {
         2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as Real
     });
-    let p = sim.particles();
-    let c = centroid(p);
-    let escaped =
-        p.x.iter()
-            .filter(|x| (**x - c).length() > 1.5 * r_eff)
-            .count();
     DropResult {
         n,
-        r_eff,
+        r_nominal,
+        mass,
+        r_eff: (3.0 * mass / (4.0 * PI * rho_core)).cbrt(),
+        rho_core,
         analytic,
         crossings,
-        period,
+        period_crossings,
+        fit,
         inner_pressure: p_sum / p_count.max(1) as Real,
         shed,
         escaped,
+        first_escape,
         steps: sim.step_count(),
         samples,
     }

@@ -372,3 +372,131 @@ pub fn surge_error(history: &[(Real, Real)], t_max: Real) -> Real {
         .sum::<Real>()
         / pts.len() as Real
 }
+
+/// Least-squares fit of `q(t) = b0 + b1 t + e^(-gamma t) (a cos(omega t) + c sin(omega t))`.
+#[derive(Clone, Copy, Debug)]
+pub struct DampedCosine {
+    /// Angular frequency of the damped oscillation (rad/s).
+    pub omega: Real,
+    /// Amplitude decay rate (1/s).
+    pub gamma: Real,
+    /// Amplitude `sqrt(a^2 + c^2)` at `t = 0`.
+    pub amplitude: Real,
+    /// Offset `b0`.
+    pub offset: Real,
+    /// Drift `b1` (per unit time).
+    pub drift: Real,
+    /// RMS residual of the fit.
+    pub rms: Real,
+}
+
+impl DampedCosine {
+    /// The undamped frequency `sqrt(omega^2 + gamma^2)` of a linearly damped oscillator
+    /// (`x'' + 2 gamma x' + omega0^2 x = 0` oscillates at `sqrt(omega0^2 - gamma^2)`).
+    pub fn omega0(&self) -> Real {
+        (self.omega * self.omega + self.gamma * self.gamma).sqrt()
+    }
+}
+
+/// Solves the small dense system `a x = b` by Gaussian elimination with partial pivoting;
+/// `None` when singular.
+fn solve_dense<const N: usize>(mut a: [[Real; N]; N], mut b: [Real; N]) -> Option<[Real; N]> {
+    for col in 0..N {
+        let piv =
+            (col..N).max_by(|&i, &j| a[i][col].abs().partial_cmp(&a[j][col].abs()).unwrap())?;
+        if a[piv][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        for row in col + 1..N {
+            let f = a[row][col] / a[col][col];
+            for k in col..N {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; N];
+    for row in (0..N).rev() {
+        let s: Real = (row + 1..N).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - s) / a[row][row];
+    }
+    Some(x)
+}
+
+/// Linear part of the damped-cosine fit for fixed `(omega, gamma)`: coefficients and the
+/// sum of squared residuals.
+fn damped_linear(t: &[Real], q: &[Real], omega: Real, gamma: Real) -> Option<([Real; 4], Real)> {
+    let basis = |tk: Real| {
+        let e = (-gamma * tk).exp();
+        [1.0, tk, e * (omega * tk).cos(), e * (omega * tk).sin()]
+    };
+    let (mut a, mut b) = ([[0.0; 4]; 4], [0.0; 4]);
+    for (tk, qk) in t.iter().zip(q) {
+        let f = basis(*tk);
+        for i in 0..4 {
+            b[i] += f[i] * qk;
+            for j in 0..4 {
+                a[i][j] += f[i] * f[j];
+            }
+        }
+    }
+    let c = solve_dense(a, b)?;
+    let ssr = t
+        .iter()
+        .zip(q)
+        .map(|(tk, qk)| {
+            let f = basis(*tk);
+            let m: Real = (0..4).map(|i| c[i] * f[i]).sum();
+            (qk - m) * (qk - m)
+        })
+        .sum();
+    Some((c, ssr))
+}
+
+/// Fits a damped cosine with offset and linear drift to `(t, q)` (variable projection: the
+/// four linear coefficients by least squares, `(omega, gamma)` by a grid search over
+/// `omega in [omega_guess/2, 2 omega_guess]`, `gamma in [0, omega_guess]` refined by a
+/// shrinking pattern search). `None` when the data cannot determine the fit.
+pub fn fit_damped_cosine(t: &[Real], q: &[Real], omega_guess: Real) -> Option<DampedCosine> {
+    if t.len() < 8 {
+        return None;
+    }
+    let cost = |w: Real, g: Real| damped_linear(t, q, w, g).map_or(Real::INFINITY, |r| r.1);
+    let (mut w, mut g, mut best) = (omega_guess, 0.0, Real::INFINITY);
+    for iw in 0..=60 {
+        let wi = omega_guess * (0.5 + 1.5 * iw as Real / 60.0);
+        for ig in 0..=20 {
+            let gi = omega_guess * ig as Real / 20.0;
+            let c = cost(wi, gi);
+            if c < best {
+                (w, g, best) = (wi, gi, c);
+            }
+        }
+    }
+    let (mut dw, mut dg) = (0.025 * omega_guess, 0.05 * omega_guess);
+    while dw > 1e-9 * omega_guess {
+        let mut moved = false;
+        for (sw, sg) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+            let (wn, gn) = (w + sw * dw, (g + sg * dg).max(0.0));
+            let c = cost(wn, gn);
+            if c < best {
+                (w, g, best, moved) = (wn, gn, c, true);
+            }
+        }
+        if !moved {
+            dw *= 0.5;
+            dg *= 0.5;
+        }
+    }
+    let (c, ssr) = damped_linear(t, q, w, g)?;
+    Some(DampedCosine {
+        omega: w,
+        gamma: g,
+        amplitude: c[2].hypot(c[3]),
+        offset: c[0],
+        drift: c[1],
+        rms: (ssr / t.len() as Real).sqrt(),
+    })
+}
