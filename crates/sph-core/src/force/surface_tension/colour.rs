@@ -129,6 +129,8 @@ impl ColourKernel for WendlandC2 {
 /// Symmetrised two-scale kernel terms of one fluid pair `(i, j)`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PairTerms {
+    /// `x_ij = x_i - x_j` (minimum image).
+    pub x: Vec3,
     /// `W_ij`.
     pub w: Real,
     /// `grad_i W_ij`.
@@ -161,6 +163,7 @@ pub(crate) fn for_each_pair<K: ColourKernel>(
             continue;
         }
         let t = PairTerms {
+            x: xij,
             w: 0.5 * (ki.w(r) + kj.w(r)),
             grad: xij * (0.5 * (ki.colour_dw_dr(r) + kj.colour_dw_dr(r)) / r),
             lap: 0.5 * (ki.true_lap(r) + kj.true_lap(r)),
@@ -326,7 +329,9 @@ fn colour_field<K: ColourKernel>(
         .map(|(s, l)| s.n.length() * ctx.layers.support_of(*l) > threshold)
         .collect();
     let kappa: Vec<Real> = if curvature {
-        curvature_sums(k, domain, x, layer, nb, &vol, &sums, &surface)
+        let rho0 = ctx.params.fluid.rest_density;
+        let depth0 = |i: usize| 0.5 * (mass[i] / rho0).cbrt();
+        curvature_sums(k, domain, x, layer, nb, &vol, &depth0, &sums, &surface)
     } else {
         vec![0.0; p.len()]
     };
@@ -341,11 +346,28 @@ fn colour_field<K: ColourKernel>(
     }
 }
 
-/// `kappa_i = -div n^_i` for surface particles (Brackbill, Kothe, Zemach 1992; the SPH form of
-/// Morris 2000, Int. J. Numer. Meth. Fluids 33, eq 27):
+/// Curvature of the free surface seen from surface particle `i`.
+///
+/// First `kappa_i = -div n^_i` (Brackbill, Kothe, Zemach 1992; the SPH form of Morris 2000,
+/// Int. J. Numer. Meth. Fluids 33, eq 27):
 /// `div n^_i = sum_j V_j (n^_j - n^_i) . grad W_ij / sum_j V_j W_ij`, over `j = i` and the
 /// surface neighbours only (interior normals are noise), the denominator correcting for the
 /// neighbours left out.
+///
+/// That is the curvature of the level set of `c` through `x_i`, and the surface particles
+/// lie *inside* the liquid, at a depth `d_i` below the free surface: on a sphere of radius
+/// `R` the level set through a particle at `r = R - d_i` has `kappa = 2 / r`, not `2 / R`.
+/// In a two-phase CSF the smoothed interface straddles the surface and the two sides' errors
+/// cancel; with only liquid particles every sample is inside, so the estimate is too large by
+/// `1 + d/R`, an error of first order in `s/R` (measured on relaxed drops,
+/// `examples/droplet.rs`: `kappa r / 2` = 1.012, 1.005, 1.001 at `R/s` = 6, 8, 10, while the
+/// `|n|`-weighted depth is 0.85 `s`, so `kappa` was 16.5 %, 11.7 %, 9.6 % above `2/R`). The
+/// returned curvature is moved to the surface, exactly for a sphere (both principal radii
+/// grow by `d`): `kappa_s = kappa / (1 + kappa d / 2)`, with `d_i` the reach of the
+/// particle's neighbours along the outward normal `-n^_i` plus `depth0(i)` (half the
+/// particle's spacing: the surface lies half a spacing beyond the outermost particles). The
+/// denominator is kept at least 1/2 (it only matters for concave radii below `d`, features
+/// the particles do not resolve).
 #[allow(clippy::too_many_arguments)]
 fn curvature_sums<K: ColourKernel>(
     k: &[K; 2],
@@ -354,6 +376,7 @@ fn curvature_sums<K: ColourKernel>(
     layer: &[Layer],
     nb: &NeighborLists,
     vol: &(impl Fn(usize) -> Real + Sync),
+    depth0: &(impl Fn(usize) -> Real + Sync),
     sums: &[Sums],
     surface: &[bool],
 ) -> Vec<Real> {
@@ -367,14 +390,19 @@ fn curvature_sums<K: ColourKernel>(
             let ni = unit(i);
             let mut div = 0.0;
             let mut shepard = vol(i) * k[layer[i].index()].w_zero();
+            // Farthest neighbour along the outward normal -n^_i: (x_j - x_i) . (-n^_i).
+            let mut reach: Real = 0.0;
             for_each_pair(k, domain, x, layer, nb, i, |j, t| {
+                reach = reach.max(t.x.dot(ni));
                 if surface[j] {
                     let vj = vol(j);
                     div += vj * (unit(j) - ni).dot(t.grad);
                     shepard += vj * t.w;
                 }
             });
-            -div / shepard
+            let kappa = -div / shepard;
+            let depth = reach + depth0(i);
+            kappa / (1.0 + 0.5 * kappa * depth).max(0.5)
         })
         .collect()
 }
