@@ -24,7 +24,13 @@
 //! | `2 sigma kappa n / rho_i` | 1.26 | 1.29 | - |
 //! | `sigma kappa n / (c_i rho_i)` | 0.65 | - | - |
 //!
-//! //! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
+//! (These pressures were measured before the curvature was moved to the free surface, see
+//! `colour.rs`, `curvature_sums`; the inner pressure is dominated by the summation density
+//! of the disordered interior, `dp = c0^2 drho`. The surface force itself, summed over the
+//! surface particles of the relaxed drop, radial component per area `4 pi R^2`, is
+//! 1.104 and 1.051 times `2 sigma/R` at `R/s` = 6 and 8 with the surface curvature.)
+//!
+//! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
 //! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
 //! truncation rather than by the geometry; the divergence of the unit normal is not.
 //!

@@ -9,6 +9,14 @@
 //! is flat), not the curvature, so a free drop of `R/s = 6` gets about five times the Laplace
 //! pressure and breaks up (measured with `examples/droplet.rs model=mueller2003`).
 //!
+//! Not a sign or factor slip: on the relaxed drop (CSF-relaxed, cubic spline, support
+//! 2.5 s) the mean of `-lap(c)/|n|` over the surface particles is 19.1 at `R/s = 6` and 28.1
+//! at `R/s = 8` against `2/R = 2`, and the radial surface force per area is 9.84 and 14.08
+//! against `2 sigma/R = 1.99`: it grows like `R/s`, i.e. like `sigma/h`. With only the liquid
+//! side of the interface, `int lap(c) dn` across the surface layer is `|grad c|` at the
+//! outermost particles (of order `1/h`), where a two-phase interface gives zero on a flat
+//! surface. Dividing by `rho_i` instead of `rho0` changes it by under 1 % (9.84 vs 9.92).
+//!
 //! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA '03.
 
