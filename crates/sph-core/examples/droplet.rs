@@ -68,6 +68,21 @@ fn main() {
             r.rho_core,
             r.analytic,
         );
+        let st = &r.surface;
+        println!(
+            "  relaxed surface: {} particles, int |grad c| {:.4}, kappa {:.4} (2/R {:.4}), \
+             radius {:.4}, CSF force/area {:.3}, MCG03 force/area {:.3} (2 sigma/R {:.3}), \
+             MCG03 kappa -lap c/|n| {:.2}",
+            st.count,
+            st.normal_integral,
+            st.kappa,
+            2.0 / (3.0 * r.mass / (4.0 * std::f64::consts::PI)).cbrt(),
+            st.radius,
+            st.csf_per_area,
+            st.mueller_per_area,
+            2.0 / (3.0 * r.mass / (4.0 * std::f64::consts::PI)).cbrt(),
+            st.mueller_kappa,
+        );
         if let Some(f) = r.fit {
             println!(
                 "  fit: period {:.4} (error {}), decay rate {:.4}, undamped period {:.4} \

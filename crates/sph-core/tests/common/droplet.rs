@@ -7,6 +7,7 @@
 //! rho_out 0: period 2.2214 s).
 
 use super::*;
+use sph_core::surface_tension::ColourColumns;
 use sph_core::{KernelKind, NegativePressure, SurfaceTensionConfig, SurfaceTensionModel};
 use std::f64::consts::PI;
 
@@ -96,6 +97,8 @@ pub struct DropResult {
     pub escaped: usize,
     /// Time (since the perturbation) the first particle left, if any did.
     pub first_escape: Option<Real>,
+    /// The surface force of the relaxed drop, before the perturbation.
+    pub surface: SurfaceStats,
     /// Steps taken.
     pub steps: u64,
     /// `(t, Q)` about every 0.05 time units.
@@ -130,6 +133,65 @@ impl DropResult {
         self.period_crossings
             .map(|p| (p - self.analytic) / self.analytic)
     }
+}
+
+/// The surface force of the relaxed drop, summed over the particles the colour-field pass
+/// flagged (`rho0 = 1`, `sigma = 1`, `R = (3 M / (4 pi))^(1/3)`, weights `w = V |n|`,
+/// `V = m / rho0`, radial components `cos = -n^ . r^`).
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceStats {
+    /// Surface particles.
+    pub count: usize,
+    /// `sum w / (4 pi R^2)`: the integral of `|grad c|` across the liquid side of the
+    /// surface (1/2 for a symmetric kernel in the continuum).
+    pub normal_integral: Real,
+    /// `w`-weighted mean curvature `kappa` of the CSF model (against `2/R`).
+    pub kappa: Real,
+    /// `w`-weighted mean distance of the surface particles from the centroid.
+    pub radius: Real,
+    /// CSF: `sum 2 kappa |n| V cos / (4 pi R^2)` (against `2 sigma / R`).
+    pub csf_per_area: Real,
+    /// MCG03 eq 19: `sum (-lap c) (m / rho_i) cos / (4 pi R^2)` (against `2 sigma / R`).
+    pub mueller_per_area: Real,
+    /// Mean `-lap(c) / |n|` of the surface particles, the MCG03 curvature (against `2/R`).
+    pub mueller_kappa: Real,
+}
+
+/// [`SurfaceStats`] of the drop in `p` with the colour field in `cols`.
+pub fn surface_stats(p: &Particles, cols: &ColourColumns) -> SurfaceStats {
+    let c = centroid(p);
+    let r = (3.0 * p.total_mass() / (4.0 * PI)).cbrt();
+    let area = 4.0 * PI * r * r;
+    let (kappa, lap) = (p.column(cols.curvature), p.column(cols.laplacian));
+    let mut s = SurfaceStats {
+        count: 0,
+        normal_integral: 0.0,
+        kappa: 0.0,
+        radius: 0.0,
+        csf_per_area: 0.0,
+        mueller_per_area: 0.0,
+        mueller_kappa: 0.0,
+    };
+    for i in (0..p.len()).filter(|&i| cols.is_surface(p, i)) {
+        let n = cols.grad_of(p, i);
+        let (len, d) = (n.length(), p.x[i] - c);
+        let cos = -(n / len).dot(d / d.length());
+        let w = p.mass[i] * len;
+        s.count += 1;
+        s.normal_integral += w;
+        s.kappa += w * kappa[i];
+        s.radius += w * d.length();
+        s.csf_per_area += 2.0 * kappa[i] * w * cos;
+        s.mueller_per_area += p.mass[i] * (-lap[i]) / p.density[i] * cos;
+        s.mueller_kappa += -lap[i] / len;
+    }
+    s.kappa /= s.normal_integral;
+    s.radius /= s.normal_integral;
+    s.normal_integral /= area;
+    s.csf_per_area /= area;
+    s.mueller_per_area /= area;
+    s.mueller_kappa /= s.count.max(1) as Real;
+    s
 }
 
 /// Centroid and mask of the particles within `radius` of the centroid of the particles
@@ -195,6 +257,8 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
     let (c, keep) = drop_members(sim.particles(), centroid(sim.particles()), 1.3 * r0);
     let shed = keep.iter().filter(|k| !**k).count();
     sim.particles_mut().retain(&keep);
+    let cols = ColourColumns::register(sim.particles_mut());
+    let surface = surface_stats(sim.particles(), &cols);
     let n = sim.particles().len();
     let r_nominal = (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt();
     let mass = sim.particles().total_mass();
@@ -266,6 +330,7 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
         shed,
         escaped,
         first_escape,
+        surface,
         steps: sim.step_count(),
         samples,
     }
