@@ -10,7 +10,8 @@
 //!   neighbour lists shared by every pass ([`grid`]).
 //! - **Kernels:** the paper's trio of Müller et al. 2003, cubic spline and Wendland C2
 //!   ([`kernel`]).
-//! - **Physics:** summation density with the symmetrised two-scale kernel (eq 4), Tait's
+//! - **Physics:** summation density with the symmetrised two-scale kernel (eq 4) or the
+//!   continuity equation with delta-SPH diffusion ([`DensityMethod`]), Tait's
 //!   equation (eq 13), symmetric pressure force (eq 14), viscosity (eq 15), Monaghan artificial
 //!   viscosity, gravity; Akinci 2012 boundary particles; periodic axes.
 //! - **Time stepping:** symplectic Euler with a fixed or CFL-adaptive step; non-finite values,
@@ -47,6 +48,7 @@
 pub mod air_resistance;
 pub mod boundary;
 pub mod builder;
+pub(crate) mod continuity;
 pub(crate) mod density;
 pub mod domain;
 pub mod eos;
@@ -73,8 +75,8 @@ pub use force::surface_tension::{self, SurfaceTensionConfig, SurfaceTensionModel
 pub use kernel::{Kernel, KernelKind};
 pub use math::{Real, Vec3};
 pub use params::{
-    BoundaryModel, FluidParams, LayerParams, NegativePressure, ParamError, SimParams, TimeStepping,
-    TwoScaleForm,
+    BoundaryModel, DensityMethod, FluidParams, LayerParams, NegativePressure, ParamError,
+    SimParams, TimeStepping, TwoScaleForm,
 };
 pub use particles::{ColumnId, Layer, NewParticle, ParticleId, Particles};
 pub use pass::{Force, Pass, PassOutcome, Stage, StepContext};

@@ -16,6 +16,34 @@ pub enum NegativePressure {
     Keep,
 }
 
+/// How density is obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum DensityMethod {
+    /// Summation over neighbours, eq 4 (the paper's). Density follows the particle
+    /// configuration exactly, so a split or merge, which rearranges mass locally, changes the
+    /// density (and with `c0 = 10 v_max`, the pressure) of every neighbour at once.
+    #[default]
+    Summation,
+    /// The continuity equation `drho_i/dt = rho_i sum_j V_j (v_i - v_j) . gradW_ij` (Monaghan
+    /// 1992, Annu. Rev. Astron. Astrophys. 30:543, eq 2.12 in its `rho_i V_j` form, which holds
+    /// at density jumps), integrated by explicit Euler, with the delta-SPH density diffusion
+    /// of Molteni & Colagrossi 2009 (Comput. Phys. Commun. 180:861, eq 13) and the linear
+    /// hydrostatic correction of Fourtakas et al. 2019 (Comput. Fluids 190:346, eq 14)
+    /// weighted by `diffusion` (delta, typically 0.1; 0 = none). Children of a split and a
+    /// merged particle carry their density over, so refinement events leave the pressure
+    /// field alone: the form adaptive SPH codes use (Vacondio et al. 2013; Chiron et al.
+    /// 2018).
+    Continuity {
+        /// The delta of the density diffusion term (dimensionless, >= 0).
+        diffusion: Real,
+    },
+}
+
+impl DensityMethod {
+    /// Continuity with the usual `delta = 0.1`.
+    pub const CONTINUITY: Self = Self::Continuity { diffusion: 0.1 };
+}
+
 /// Which two-scale form of the pressure and viscosity sums to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TwoScaleForm {
@@ -126,6 +154,8 @@ pub struct SimParams {
     pub max_compression: Real,
     /// Two-scale form of the force sums.
     pub form: TwoScaleForm,
+    /// Density by summation (eq 4, default) or by the continuity equation.
+    pub density_method: DensityMethod,
     /// Wall pressure model.
     pub boundary_model: BoundaryModel,
     /// Re-sort the particle store by Morton order every this many steps (0 = never).
@@ -194,6 +224,7 @@ impl SimParams {
             cfl_limit: 1.0,
             max_compression: 0.3,
             form: TwoScaleForm::default(),
+            density_method: DensityMethod::default(),
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
         }
@@ -258,6 +289,15 @@ impl SimParams {
         }
         positive("time.cfl_limit", self.cfl_limit)?;
         positive("max_compression", self.max_compression)?;
+        if let DensityMethod::Continuity { diffusion } = self.density_method
+            && !(0.0..=1.0).contains(&diffusion)
+        {
+            return Err(ParamError::new(
+                "fluid.density_diffusion",
+                diffusion,
+                "must be in [0, 1] (delta-SPH uses 0.1)",
+            ));
+        }
         Ok(())
     }
 

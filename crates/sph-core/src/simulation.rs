@@ -2,6 +2,7 @@
 //! Algorithm 2, and advances them one step at a time.
 
 use crate::boundary::Boundary;
+use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::eos::Tait;
 use crate::error::StepError;
@@ -9,7 +10,9 @@ use crate::force::{internal_forces, max_acceleration};
 use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
-use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
+use crate::params::{
+    BoundaryModel, DensityMethod, LayerParams, NegativePressure, SimParams, TimeStepping,
+};
 use crate::particles::{Layer, ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
@@ -446,15 +449,21 @@ impl Simulation {
     }
 
     /// Density and pressure (eqs 4, 13), and the Adami wall pressure where configured.
-    fn density_pass(&mut self) {
+    /// With [`DensityMethod::Continuity`] the densities advance by `dt`.
+    fn density_pass(&mut self, dt: Real) {
         let t = Instant::now();
         let eos = Tait::new(&self.params.fluid);
         let layers = self.layers;
         let kernel = self.params.kernel;
+        let gravity = self.params.gravity_at(self.time);
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
-            density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles);
+            match self.params.density_method {
+                DensityMethod::Summation => density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles),
+                // The force pass's scratch is free until the force pass.
+                DensityMethod::Continuity { diffusion } => advance_density(&k, &self.params, &eos, diffusion, gravity, dt, nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2),
+            }
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
@@ -492,7 +501,8 @@ impl Simulation {
     /// Benchmark hook: the density and pressure pass (and the wall pressure) on the current
     /// state and the lists of the last neighbour search, without stepping.
     pub fn bench_density(&mut self) {
-        self.density_pass();
+        // A zero step: the continuity form computes its rates and leaves the densities.
+        self.density_pass(0.0);
     }
 
     /// Benchmark hook: the pressure + viscosity + gravity pass on the current state, densities
@@ -545,7 +555,7 @@ impl Simulation {
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
         // Density and pressure (eqs 4, 13), then the wall pressure.
-        self.density_pass();
+        self.density_pass(dt);
         if let Some(i) = self
             .particles
             .density

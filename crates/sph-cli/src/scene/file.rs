@@ -85,6 +85,16 @@ pub enum FormName {
     Paper,
 }
 
+/// How density is obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityName {
+    /// Summation over neighbours (eq 4).
+    Summation,
+    /// The continuity equation with delta-SPH diffusion.
+    Continuity,
+}
+
 /// Particle layer names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -120,6 +130,11 @@ pub struct FluidFile {
     pub negative_pressure: Option<NegativePressureName>,
     /// `conservative` (default) or `paper`.
     pub form: Option<FormName>,
+    /// `summation` (eq 4) or `continuity`; default `continuity` with `[adaptivity]`,
+    /// `summation` without.
+    pub density: Option<DensityName>,
+    /// The delta of the continuity form's density diffusion (default 0.1).
+    pub density_diffusion: Option<f64>,
     /// Random displacement of lattice points, as a fraction of the spacing (default 0).
     pub jitter: Option<f64>,
     /// Body acceleration (m/s^2, default `[0, 0, -9.81]`).

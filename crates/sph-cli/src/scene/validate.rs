@@ -12,7 +12,7 @@ use super::{
 };
 use sph_core::refine::MergeWeighting;
 use sph_core::{
-    Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
+    DensityMethod, Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
     TwoScaleForm, Vec3,
 };
 use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
@@ -500,6 +500,25 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         Some(FormName::Paper) => TwoScaleForm::Paper,
         _ => TwoScaleForm::Conservative,
     };
+    // Splits and merges rearrange mass locally: with summation every event jolts the
+    // pressure of its neighbours, so adaptive scenes evolve density by default.
+    let continuity = match f.density {
+        Some(DensityName::Continuity) => true,
+        Some(DensityName::Summation) => false,
+        None => adaptivity.is_some(),
+    };
+    if let (false, Some(d)) = (continuity, f.density_diffusion) {
+        return Err(SceneError::invalid(
+            "fluid.density_diffusion",
+            d,
+            "applies to fluid.density = \"continuity\" only",
+        ));
+    }
+    if continuity {
+        params.density_method = DensityMethod::Continuity {
+            diffusion: f.density_diffusion.unwrap_or(0.1),
+        };
+    }
 
     // Speed of sound: given, from the stiffness, or 10 x the expected top speed (SPEC §1).
     let motion = Motion::of(&fluid, gravity);

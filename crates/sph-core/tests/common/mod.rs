@@ -73,8 +73,29 @@ pub fn interp(xs: &[Real], ys: &[Real], x: Real) -> Real {
 /// of sqrt(gH)); at 2.2 spacings the sum is 1.0016 but the lattice rearranges under load
 /// (RMS 3.3 %, max speed 2.7 %). Wendland C2 at 3 spacings: sum 0.9975, no rearrangement.
 pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bool) -> Simulation {
+    hydrostatic_tank_with(spacing, width, depth, small_below, |_| {})
+}
+
+/// [`hydrostatic_tank`] with `tweak` applied to its parameters before the build.
+pub fn hydrostatic_tank_with(
+    spacing: Real,
+    width: Real,
+    depth: Real,
+    small_below: bool,
+    tweak: impl FnOnce(&mut SimParams),
+) -> Simulation {
     let support_factor = 3.0;
-    let slab = (2.0 * support_factor * spacing / spacing).ceil() * spacing;
+    let ss = spacing / 3f64.cbrt();
+    // Both lattices must tile the periodic slab (and the tank) with whole cells, or a
+    // lattice is under-dense by the missing fraction of a column and the layer settles lower
+    // (with 6 Large spacings the Small layer had 8 columns in 8.65 spacings: 7.5 % short).
+    // 13 Small spacings are 9.014 Large ones (3^(1/3) ~ 13/9 to 0.15 %).
+    let (slab, width) = if small_below {
+        let unit = 13.0 * ss;
+        (unit, (width / unit).round().max(1.0) * unit)
+    } else {
+        (2.0 * support_factor * spacing, width)
+    };
     // Room for walls one Large support thick at the Small spacing.
     let margin = 4.0 * spacing;
     let domain = Domain::new(
@@ -91,6 +112,7 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
     p.fluid.viscosity = p.fluid.rest_density * vref * depth / 100.0;
     p.fluid.artificial_viscosity = 0.0;
     p.gravity_ramp = 2.0 * depth.sqrt();
+    tweak(&mut p);
     let mut b = SimulationBuilder::new(p).solid(Solid::Tank {
         min: Vec3::ZERO,
         max: Vec3::new(width, slab, depth * 1.4),
@@ -106,7 +128,6 @@ pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bo
     if small_below {
         // Whole Small rows fill the lower half; Large rows the rest, touching. The slab is a
         // whole number of Small spacings too only approximately, so the Small block spans it.
-        let ss = spacing / 3f64.cbrt();
         let small_top = (0.5 * depth / ss).round() * ss;
         let large_rows = ((depth - small_top) / spacing).round();
         b = b
@@ -338,12 +359,25 @@ pub fn martin_moyce_builder(p: SimParams, tank_len: Real) -> SimulationBuilder {
 }
 
 /// The surge front: the largest x of a fluid particle with at least `min_neighbors` fluid
-/// neighbours in the last step's lists, so isolated droplets ahead of the front do not count.
+/// particles within the largest support, so isolated droplets ahead of the front do not count.
+///
+/// Counted on a grid of its own: the step's neighbour lists are stale after a split or merge
+/// (the store changed after they were built) and are supersets with a Verlet skin.
 pub fn surge_front(sim: &Simulation, min_neighbors: usize) -> Real {
     let p = sim.particles();
-    let nb = sim.neighbor_lists();
+    let d = &sim.params().domain;
+    let h = sim.layers().max_support();
+    let mut grid = sph_core::grid::NeighborGrid::new(*d, h).expect("grid over the domain");
+    grid.update(&p.x);
     (0..p.len())
-        .filter(|&i| nb.len() == p.len() && nb.of(i).len() >= min_neighbors)
+        .filter(|&i| {
+            let mut n = 0;
+            grid.for_each_candidate(p.x[i], |j| {
+                let j = j as usize;
+                n += (j != i && d.separation(p.x[i], p.x[j]).length_squared() < h * h) as usize;
+            });
+            n >= min_neighbors
+        })
         .map(|i| p.x[i].x)
         .fold(0.0, Real::max)
 }

@@ -1,0 +1,141 @@
+//! Density by the continuity equation ([`DensityMethod::Continuity`]):
+//!
+//! ```text
+//! drho_i/dt = rho_i sum_j V_j (v_i - v_j) . gradW_ij                      (Monaghan 1992)
+//!           + delta h_i c0 sum_j V_j 2 (rho_j - rho_i - rho^H_ji) (x_ji . gradW_ij) / |x_ij|^2
+//! ```
+//!
+//! with `V_j = m_j / rho_j`, the two-scale symmetrised gradient of eq 14
+//! `gradW_ij = (gradW(x_ij, h_i) + gradW(x_ij, h_j)) / 2`, the density diffusion of Molteni &
+//! Colagrossi 2009 (eq 13; `h` the smoothing length, half the support of the kernels here) and
+//! the linear hydrostatic density difference `rho^H_ji = rho0 g . x_ji / c0^2` of Fourtakas et
+//! al. 2019 (eq 14), so that diffusion does not erode the hydrostatic compression. Walls (at
+//! rest, density `rho0`) add `rho_i sum_b V_b v_i . gradW_ib` to the first sum. One explicit
+//! Euler step `rho += dt drho/dt`, then the pressure by Tait's equation (eq 13).
+
+use crate::boundary::Boundary;
+use crate::eos::Tait;
+use crate::grid::NeighborLists;
+use crate::kernel::Kernel;
+use crate::math::{Real, Vec3};
+use crate::params::SimParams;
+use crate::particles::Particles;
+use rayon::prelude::*;
+
+/// Advances `density` by `dt` and recomputes `pressure` of every particle.
+///
+/// `rate` is scratch space for `drho/dt` (the new densities may only be written once every
+/// particle's rate has been read from the old ones).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn advance_density<K: Kernel>(
+    k: &[K; 2],
+    params: &SimParams,
+    eos: &Tait,
+    diffusion: Real,
+    gravity: Vec3,
+    dt: Real,
+    nb: &NeighborLists,
+    boundary: &Boundary,
+    bnb: &NeighborLists,
+    p: &mut Particles,
+    rate: &mut Vec<Real>,
+) {
+    let single = p.count_per_layer().contains(&0);
+    let args = Args {
+        params,
+        diffusion,
+        gravity,
+        nb,
+        boundary,
+        bnb,
+    };
+    rate.clear();
+    rate.resize(p.len(), 0.0);
+    match (params.domain.is_periodic(), single) {
+        (false, true) => density_rate::<K, false, true>(k, &args, p, rate),
+        (false, false) => density_rate::<K, false, false>(k, &args, p, rate),
+        (true, true) => density_rate::<K, true, true>(k, &args, p, rate),
+        (true, false) => density_rate::<K, true, false>(k, &args, p, rate),
+    }
+    p.density
+        .par_iter_mut()
+        .zip(p.pressure.par_iter_mut())
+        .zip(rate.par_iter())
+        .for_each(|((rho, pr), r)| {
+            *rho += dt * r;
+            *pr = eos.pressure(*rho);
+        });
+}
+
+struct Args<'a> {
+    params: &'a SimParams,
+    diffusion: Real,
+    gravity: Vec3,
+    nb: &'a NeighborLists,
+    boundary: &'a Boundary,
+    bnb: &'a NeighborLists,
+}
+
+fn density_rate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
+    k: &[K; 2],
+    a: &Args,
+    p: &Particles,
+    rate: &mut [Real],
+) {
+    let domain = &a.params.domain;
+    let f = &a.params.fluid;
+    let (rho0, c0) = (f.rest_density, f.speed_of_sound);
+    // rho^H_ji = rho0 g . x_ji / c0^2 = -(rho0 / c0^2) g . x_ij.
+    let hydro = a.gravity * (-rho0 / (c0 * c0));
+    let (x, v, mass, rho, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.layer);
+    rate.par_iter_mut().enumerate().for_each(|(i, out)| {
+        let ki = &k[layer[i].index()];
+        let (xi, vi, rho_i) = (x[i], v[i], rho[i]);
+        let hi = ki.support();
+        let hi2 = hi * hi;
+        // delta h c0 times the Molteni factor 2, with h the smoothing length (half the support).
+        let dcoef = a.diffusion * hi * c0;
+        let eps = 1e-4 * hi2;
+        let (mut div, mut diff) = (0.0, 0.0);
+        for &j in a.nb.of(i) {
+            let j = j as usize;
+            let kj = if SINGLE { ki } else { &k[layer[j].index()] };
+            let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
+            let d2 = xij.length_squared();
+            let lim = if SINGLE {
+                hi2
+            } else {
+                let h = hi.max(kj.support());
+                h * h
+            };
+            if d2 >= lim || d2 <= 0.0 {
+                continue;
+            }
+            let r = d2.sqrt();
+            let dwi = ki.dw_dr(r);
+            let dw = if SINGLE {
+                dwi
+            } else {
+                0.5 * (dwi + kj.dw_dr(r))
+            };
+            // gradW_ij = x_ij dW/r; x_ji . gradW_ij = -r dW.
+            let vol = mass[j] / rho[j];
+            div += vol * (vi - v[j]).dot(xij) * (dw / r);
+            if dcoef > 0.0 {
+                let drho = rho[j] - rho_i - hydro.dot(xij);
+                diff += vol * drho * (-r * dw) / (d2 + eps);
+            }
+        }
+        for &b in a.bnb.of(i) {
+            let b = b as usize;
+            let xib = domain.separation_as::<PERIODIC>(xi, a.boundary.x[b]);
+            let d2 = xib.length_squared();
+            if d2 >= hi2 || d2 <= 0.0 {
+                continue;
+            }
+            let r = d2.sqrt();
+            div += a.boundary.volume[b] * vi.dot(xib) * (ki.dw_dr(r) / r);
+        }
+        *out = rho_i * div + dcoef * diff;
+    });
+}
