@@ -9,6 +9,7 @@
 //! - coarse: Large only, spacing `s_L = a / across`;
 //! - fine: uniform at the Small spacing `s_L / cbrt(n)`; with `n = 8` children per split
 //!   that is exactly `s_L / 2`, so the fine lattice tiles the same periodic slab (4 `s_L`);
+//! - all three evolve density by the continuity equation (`DensityMethod::CONTINUITY`);
 //! - adaptive: starts all Large with walls sampled at the Small spacing, splits within
 //!   `2 s_L` of the surface or above the 90th energy percentile, merges deeper than `4 s_L`.
 //!
@@ -19,7 +20,7 @@
 mod common;
 
 use common::{martin_moyce, martin_moyce_builder, surge_error, surge_history};
-use sph_core::{Real, SimParams, Simulation};
+use sph_core::{DensityMethod, Real, SimParams, Simulation};
 use sph_wavelet::refine::{AdaptivityConfig, install};
 
 const TANK: Real = 0.3;
@@ -70,6 +71,9 @@ fn main() {
     let t_max = args.get(1).copied().unwrap_or(3.0);
     let mut coarse = martin_moyce(across, TANK);
     coarse.split_count = 8;
+    // All three evolve density (the adaptive default: summation jolts the pressure at every
+    // split or merge, see `DensityMethod`), so they differ in resolution only.
+    coarse.density_method = DensityMethod::CONTINUITY;
     let s_l = coarse.spacing;
     let s_s = coarse.layers().spacing[1];
     let mut fine = coarse.clone();

@@ -151,7 +151,11 @@ fn max_error(sim: &Simulation, sel: impl Fn(usize) -> bool) -> Real {
 /// `radius` x half the Large spacing, the mass blended in over `blend_steps` steps. Returns
 /// the particles split, the error just after the event's first step, the peak over the 60
 /// steps after it and the error at the end.
-fn split_block(radius: Real, blend_steps: u32) -> (usize, Real, Real, Real) {
+fn split_block(
+    radius: Real,
+    blend_steps: u32,
+    density_method: sph_core::DensityMethod,
+) -> (usize, Real, Real, Real) {
     let l = 12.0 * S;
     let mut params = SimParams::new(
         Domain::new(Vec3::ZERO, Vec3::splat(l)).with_periodic([true; 3]),
@@ -159,6 +163,7 @@ fn split_block(radius: Real, blend_steps: u32) -> (usize, Real, Real, Real) {
     );
     params.gravity = Vec3::ZERO;
     params.fluid.negative_pressure = sph_core::NegativePressure::Keep;
+    params.density_method = density_method;
     let mut sim = SimulationBuilder::new(params)
         .fluid_block(FluidBlock {
             min: Vec3::ZERO,
@@ -234,7 +239,7 @@ fn split_block(radius: Real, blend_steps: u32) -> (usize, Real, Real, Real) {
 fn density_disturbance_of_a_split_is_damped_by_mass_blending() {
     let mut peaks = Vec::new();
     for k in [1, 5, 10, 20] {
-        let (n, first, peak, end) = split_block(0.8, k);
+        let (n, first, peak, end) = split_block(0.8, k, Default::default());
         println!(
             "split of {n} Large particles into 3, blend_steps {k:2}: max |rho/rho0 - 1| after 1 step {first:.4}, peak over 60 steps {peak:.4}, after 60 steps {end:.4}"
         );
@@ -249,21 +254,33 @@ fn density_disturbance_of_a_split_is_damped_by_mass_blending() {
     assert!(peaks[3] < 0.10 && peaks[3] < 0.45 * peaks[0], "{peaks:?}");
 }
 
-/// Hysteresis in a steady flow (issue #4). Measured over 400 steps, thresholds p95 / p60 of
-/// `e^`, `d` 2 s / 4 s, `min_age` 20, `blend_steps` 20:
+/// With the continuity form a split leaves every density as it was (children carry the
+/// parent's), against a 0.2292 spike with summation: in the block at rest nothing moves at
+/// all (measured: 0 after 1 and 60 steps). The flip side: the continuity form does not see
+/// the arrangement, so children placed badly would not be pushed apart by pressure; the
+/// symmetric placement template is what keeps them apart.
+#[test]
+fn continuity_density_carries_over_a_split() {
+    let (n, first, peak, end) = split_block(0.8, 1, sph_core::DensityMethod::CONTINUITY);
+    println!(
+        "continuity, split of {n} Large particles into 3, instantaneous: max |rho/rho0 - 1| after 1 step {first:.2e}, peak over 60 steps {peak:.2e}, after 60 steps {end:.2e}"
+    );
+    assert!(n > 100, "{n} particles split");
+    assert!(first == 0.0 && peak == 0.0, "{first} {peak}");
+}
+
+/// Hysteresis in a steady flow (issue #4), 1000 steps, thresholds p95 / p60 of `e^`, `d`
+/// 2 s / 4 s, `min_age` 20, `blend_steps` 20:
 ///
-/// | merge rule | merges | merged particles split again within 100 steps |
+/// | merge rule, density | merges | merged particles split again within 100 steps |
 /// |---|---|---|
-/// | per particle (before) | 1752 (400 steps) | 1744 (99.5 %) |
-/// | whole neighbourhood mergeable (default) | 18 | 9 (50 %) |
+/// | per particle, summation (400 steps) | 1752 | 1744 (99.5 %) |
+/// | whole neighbourhood, summation (400 steps) | 18 | 9 (50 %) |
+/// | whole neighbourhood, continuity (1000 steps; none after step 400) | 35 | 4 (11 %) |
 ///
-/// NOT FIXED: the whole-neighbourhood rule cuts the churn ~90-fold, but most of the few
-/// merged particles still re-split. A merged Large particle among Small ones ends up
-/// underdense (rho/rho0 0.80-0.97 measured) and moving 0.3-0.6 m/s relative to its
-/// neighbours, so its `e^` is 1-11 x the 95th percentile when it re-splits; a gather-form
-/// density (`W(x, h_i)` only) and a neighbourhood-smoothed split energy were tried and did
-/// not change that. This test bounds the current behaviour so a regression fails; tighten
-/// it when the two-scale transition is fixed in the solver.
+/// With summation (eq 4) a merged Large particle among Small ones was under-dense (rho/rho0
+/// 0.80-0.97 measured), kicked by the pressure and re-qualified by energy; with the continuity
+/// form (the adaptive default) it carries the members' density `sum m / sum V` over.
 #[test]
 fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
     // A periodic channel of uniform, steady flow over a floor: the free surface refines, the
@@ -274,6 +291,7 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
         S,
     );
     params.fluid.speed_of_sound = 15.0;
+    params.density_method = sph_core::DensityMethod::CONTINUITY;
     let mut sim = SimulationBuilder::new(params)
         .fluid_block(FluidBlock {
             min: Vec3::ZERO,
@@ -313,7 +331,8 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
     // it becomes a split's donor: its mass starts to fall (blending), or it vanishes.
     let mut merged: std::collections::HashMap<u32, (Real, Real)> = Default::default();
     let (mut merges, mut resplits, mut early) = (0, 0, 0);
-    for _ in 0..400 {
+    let steps = 1000;
+    for _ in 0..steps {
         let r = sim.step().unwrap();
         let step = sim.step_count() as Real - 1.0;
         let p = sim.particles();
@@ -339,17 +358,17 @@ fn hysteresis_counts_resplits_of_just_merged_particles_in_a_steady_flow() {
         merges += r.refinement.merges;
     }
     println!(
-        "400 steps of steady flow: {merges} merges, {early} merged particles split again within min_age = {min_age} steps, {resplits} within {window} steps; [large, small] = {:?}",
+        "{steps} steps of steady flow: {merges} merges, {early} merged particles split again within min_age = {min_age} steps, {resplits} within {window} steps; [large, small] = {:?}",
         sim.particles().count_per_layer()
     );
     assert!(merges > 0);
     // The cooldown holds: no merged particle splits before min_age.
     assert_eq!(early, 0);
-    // Measured 18 merges, 9 re-splits (see the table); before the whole-neighbourhood
-    // rule, ~1750 and 99.5 %.
+    // Measured 35 merges, 4 re-splits (see the table); with summation 50 %, before the
+    // whole-neighbourhood rule ~1750 merges and 99.5 %.
     assert!(merges <= 60, "{merges} merges: the churn is back");
     assert!(
-        resplits as Real <= 0.75 * merges as Real,
+        resplits as Real <= 0.2 * merges as Real,
         "{resplits} of {merges} merged particles re-split within {window} steps"
     );
 }

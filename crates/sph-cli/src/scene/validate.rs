@@ -12,8 +12,8 @@ use super::{
 };
 use sph_core::refine::MergeWeighting;
 use sph_core::{
-    DensityMethod, Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
-    TwoScaleForm, Vec3,
+    DensityMethod, Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid,
+    TimeStepping, TwoScaleForm, Vec3,
 };
 use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
 use sph_wavelet::criterion::{SurfaceDetector, WaveletForm};
