@@ -37,6 +37,10 @@ impl Domain {
     }
 
     /// Separation `xi - xj`, by minimum image along periodic axes.
+    ///
+    /// Positions are wrapped into the box, so `|xi - xj| < L` per axis and one shift by `L`
+    /// is the whole minimum image: two compares instead of a division and a `round` (which
+    /// was 13 % of an adaptive dam-break step, measured with perf).
     #[inline]
     pub fn separation(&self, xi: Vec3, xj: Vec3) -> Vec3 {
         let mut d = xi - xj;
@@ -44,7 +48,12 @@ impl Domain {
             let l = self.size();
             for k in 0..3 {
                 if self.periodic[k] {
-                    d[k] -= l[k] * (d[k] / l[k]).round();
+                    let half = 0.5 * l[k];
+                    if d[k] >= half {
+                        d[k] -= l[k];
+                    } else if d[k] <= -half {
+                        d[k] += l[k];
+                    }
                 }
             }
         }

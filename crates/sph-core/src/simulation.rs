@@ -66,6 +66,8 @@ pub struct Simulation {
     pub(crate) boundary: Boundary,
     grid: NeighborGrid,
     boundary_grid: NeighborGrid,
+    /// The cell width `grid` and `boundary_grid` were built with (see `fit_grid_to_layers`).
+    grid_cell: Real,
     neighbors: NeighborLists,
     boundary_neighbors: NeighborLists,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
@@ -106,6 +108,7 @@ impl Simulation {
             boundary,
             grid,
             boundary_grid,
+            grid_cell: layers.max_support(),
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
@@ -175,14 +178,50 @@ impl Simulation {
             )
             .into());
         }
-        let grid = NeighborGrid::new(self.params.domain, self.layers.max_support() + skin)?;
+        let cell = self.layers.max_support() + skin;
+        let grid = NeighborGrid::new(self.params.domain, cell)?;
+        self.set_grid(grid, cell);
+        self.skin = skin;
+        self.verlet = None;
+        Ok(())
+    }
+
+    fn set_grid(&mut self, grid: NeighborGrid, cell: Real) {
         let mut boundary_grid = grid.clone();
         boundary_grid.update(&self.boundary.x);
         self.grid = grid;
         self.boundary_grid = boundary_grid;
-        self.skin = skin;
-        self.verlet = None;
-        Ok(())
+        self.grid_cell = cell;
+    }
+
+    /// Cells as wide as the largest support of the layers *present* (plus the skin): when
+    /// every particle is Small (a fully refined region, or a scene of Small particles) cells
+    /// of the Large support would hold `n` times the candidates a Small particle needs
+    /// (measured on the adaptive dam break, all split, n = 8: 47 ms against 4.5 ms per search
+    /// at the same count). Changes only when a layer appears or disappears; if the finer grid
+    /// would have too many cells, the full-support one (validated at build) stays.
+    fn fit_grid_to_layers(&mut self) {
+        let support = self.layers.support;
+        let h = match self.particles.count_per_layer() {
+            [_, 0] => support[0],
+            [0, _] => support[1],
+            _ => self.layers.max_support(),
+        };
+        let full = self.layers.max_support() + self.skin;
+        let want = h + self.skin;
+        if want == self.grid_cell {
+            return;
+        }
+        let (grid, cell) = match NeighborGrid::new(self.params.domain, want) {
+            Ok(g) => (g, want),
+            Err(_) => (
+                NeighborGrid::new(self.params.domain, full).expect("validated at build"),
+                full,
+            ),
+        };
+        if cell != self.grid_cell {
+            self.set_grid(grid, cell);
+        }
     }
 
     /// Neighbour-list rebuilds so far (one per step without a skin).
@@ -371,6 +410,7 @@ impl Simulation {
         let verlet = self.skin > 0.0;
         let rebuild = !verlet || self.verlet_stale();
         if rebuild {
+            self.fit_grid_to_layers();
             self.grid.update(&self.particles.x);
             let every = self.params.resort_every as u64;
             if every > 0 && (verlet || self.step.is_multiple_of(every)) {
