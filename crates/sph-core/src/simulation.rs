@@ -2,6 +2,7 @@
 //! Algorithm 2, and advances them one step at a time.
 
 use crate::boundary::Boundary;
+use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::eos::Tait;
 use crate::error::StepError;
@@ -9,7 +10,9 @@ use crate::force::{internal_forces, max_acceleration};
 use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
-use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
+use crate::params::{
+    BoundaryModel, DensityMethod, LayerParams, NegativePressure, SimParams, TimeStepping,
+};
 use crate::particles::{Layer, ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
@@ -63,6 +66,8 @@ pub struct Simulation {
     pub(crate) boundary: Boundary,
     grid: NeighborGrid,
     boundary_grid: NeighborGrid,
+    /// The cell width `grid` and `boundary_grid` were built with (see `fit_grid_to_layers`).
+    grid_cell: Real,
     neighbors: NeighborLists,
     boundary_neighbors: NeighborLists,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
@@ -103,6 +108,7 @@ impl Simulation {
             boundary,
             grid,
             boundary_grid,
+            grid_cell: layers.max_support(),
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
@@ -172,14 +178,50 @@ impl Simulation {
             )
             .into());
         }
-        let grid = NeighborGrid::new(self.params.domain, self.layers.max_support() + skin)?;
+        let cell = self.layers.max_support() + skin;
+        let grid = NeighborGrid::new(self.params.domain, cell)?;
+        self.set_grid(grid, cell);
+        self.skin = skin;
+        self.verlet = None;
+        Ok(())
+    }
+
+    fn set_grid(&mut self, grid: NeighborGrid, cell: Real) {
         let mut boundary_grid = grid.clone();
         boundary_grid.update(&self.boundary.x);
         self.grid = grid;
         self.boundary_grid = boundary_grid;
-        self.skin = skin;
-        self.verlet = None;
-        Ok(())
+        self.grid_cell = cell;
+    }
+
+    /// Cells as wide as the largest support of the layers *present* (plus the skin): when
+    /// every particle is Small (a fully refined region, or a scene of Small particles) cells
+    /// of the Large support would hold `n` times the candidates a Small particle needs
+    /// (measured on the adaptive dam break, all split, n = 8: 47 ms against 4.5 ms per search
+    /// at the same count). Changes only when a layer appears or disappears; if the finer grid
+    /// would have too many cells, the full-support one (validated at build) stays.
+    fn fit_grid_to_layers(&mut self) {
+        let support = self.layers.support;
+        let h = match self.particles.count_per_layer() {
+            [_, 0] => support[0],
+            [0, _] => support[1],
+            _ => self.layers.max_support(),
+        };
+        let full = self.layers.max_support() + self.skin;
+        let want = h + self.skin;
+        if want == self.grid_cell {
+            return;
+        }
+        let (grid, cell) = match NeighborGrid::new(self.params.domain, want) {
+            Ok(g) => (g, want),
+            Err(_) => (
+                NeighborGrid::new(self.params.domain, full).expect("validated at build"),
+                full,
+            ),
+        };
+        if cell != self.grid_cell {
+            self.set_grid(grid, cell);
+        }
     }
 
     /// Neighbour-list rebuilds so far (one per step without a skin).
@@ -368,6 +410,7 @@ impl Simulation {
         let verlet = self.skin > 0.0;
         let rebuild = !verlet || self.verlet_stale();
         if rebuild {
+            self.fit_grid_to_layers();
             self.grid.update(&self.particles.x);
             let every = self.params.resort_every as u64;
             if every > 0 && (verlet || self.step.is_multiple_of(every)) {
@@ -446,15 +489,21 @@ impl Simulation {
     }
 
     /// Density and pressure (eqs 4, 13), and the Adami wall pressure where configured.
-    fn density_pass(&mut self) {
+    /// With [`DensityMethod::Continuity`] the densities advance by `dt`.
+    fn density_pass(&mut self, dt: Real) {
         let t = Instant::now();
         let eos = Tait::new(&self.params.fluid);
         let layers = self.layers;
         let kernel = self.params.kernel;
+        let gravity = self.params.gravity_at(self.time);
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
-            density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles);
+            match self.params.density_method {
+                DensityMethod::Summation => density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles),
+                // The force pass's scratch is free until the force pass.
+                DensityMethod::Continuity { diffusion } => advance_density(&k, &self.params, &eos, diffusion, gravity, dt, nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2),
+            }
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
@@ -492,7 +541,8 @@ impl Simulation {
     /// Benchmark hook: the density and pressure pass (and the wall pressure) on the current
     /// state and the lists of the last neighbour search, without stepping.
     pub fn bench_density(&mut self) {
-        self.density_pass();
+        // A zero step: the continuity form computes its rates and leaves the densities.
+        self.density_pass(0.0);
     }
 
     /// Benchmark hook: the pressure + viscosity + gravity pass on the current state, densities
@@ -545,7 +595,7 @@ impl Simulation {
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
         // Density and pressure (eqs 4, 13), then the wall pressure.
-        self.density_pass();
+        self.density_pass(dt);
         if let Some(i) = self
             .particles
             .density
