@@ -1,5 +1,5 @@
 //! The `sph` command: `run`, `check` and `inspect` scenes and recordings; `export`, `mesh`
-//! and `render` recordings for ParaView, Blender and PNG viewers.
+//! and `render` recordings for ParaView, Blender and PNG viewers; `bench` the solver.
 //!
 //! Exit codes: 0 success, 1 a run that failed (instability; the recording is still valid),
 //! 2 invalid input, 130 interrupted by Ctrl-C (the recording is finished).
@@ -43,6 +43,9 @@ enum Command {
     Mesh(MeshArgs),
     /// Draw one recorded frame as a PNG, coloured by a field.
     Render(RenderArgs),
+    /// Benchmarks: error against wall time (`accuracy`), the paper's Table 2 (`table2`).
+    #[command(subcommand)]
+    Bench(sph_cli::bench::BenchCommand),
 }
 
 /// `--frames A:B` and `--every K`, shared by export and mesh.
@@ -189,6 +192,7 @@ fn main() -> ExitCode {
         Some(Command::Export(a)) => export(a),
         Some(Command::Mesh(a)) => mesh(a),
         Some(Command::Render(a)) => render(a),
+        Some(Command::Bench(b)) => bench(b),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -202,6 +206,18 @@ fn main() -> ExitCode {
         }
         Err(Failure::Interrupted) => ExitCode::from(130),
     }
+}
+
+fn bench(b: sph_cli::bench::BenchCommand) -> Result<(), Failure> {
+    use sph_cli::bench::{BenchCommand, BenchError, accuracy, table2};
+    match b {
+        BenchCommand::Accuracy(a) => accuracy(&a),
+        BenchCommand::Table2(a) => table2(&a),
+    }
+    .map_err(|e| match e {
+        BenchError::Reference { .. } => invalid(e),
+        _ => Failure::Run(e.into()),
+    })
 }
 
 fn run_default() -> Result<(), Failure> {

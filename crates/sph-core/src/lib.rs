@@ -15,6 +15,8 @@
 //!   viscosity, gravity; Akinci 2012 boundary particles; periodic axes.
 //! - **Time stepping:** symplectic Euler with a fixed or CFL-adaptive step; non-finite values,
 //!   CFL violations and supersonic particles are returned as [`StepError`].
+//! - **Reference cases:** the scenes and error measures of the validation tests and the
+//!   accuracy benchmark ([`cases`]).
 //! - **Extension:** [`Force`] and [`Pass`] plug in surface tension, refinement criteria and
 //!   split/merge at the stages of Algorithm 2; unconfigured passes are never built.
 //! - **Determinism:** every per-particle pass is a parallel map with a fixed neighbour order,
@@ -47,6 +49,7 @@
 pub mod air_resistance;
 pub mod boundary;
 pub mod builder;
+pub mod cases;
 pub(crate) mod density;
 pub mod domain;
 pub mod eos;

@@ -4,14 +4,17 @@
 
 mod common;
 
-use common::{martin_moyce, martin_moyce_sim, surge_error, surge_history};
+use common::reference;
+use sph_core::cases::martin_moyce::{
+    REFERENCE, martin_moyce, martin_moyce_sim, surge_error, surge_history,
+};
 
 fn run(across: usize) -> (usize, f64, Vec<(f64, f64)>) {
     let tank = 0.3;
     let mut sim = martin_moyce_sim(martin_moyce(across, tank), tank);
     let n = sim.particles().len();
-    let h = surge_history(&mut sim, 3.0, 30);
-    (n, surge_error(&h, 3.0), h)
+    let h = surge_history(&mut sim, 3.0, 30).expect("dam break stays stable");
+    (n, surge_error(&h, &reference(REFERENCE), 3.0).unwrap(), h)
 }
 
 #[test]

@@ -1,10 +1,8 @@
 //! Results are bitwise identical for 1, 2 and 4 threads (per-particle sums in a fixed order,
 //! reductions in fixed chunks; ARCHITECTURE.md).
 
-mod common;
-
-use common::{martin_moyce, martin_moyce_sim};
 use sph_core::Vec3;
+use sph_core::cases::martin_moyce::{martin_moyce, martin_moyce_sim};
 
 fn run(threads: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<f64>, Vec<u32>) {
     let pool = rayon::ThreadPoolBuilder::new()

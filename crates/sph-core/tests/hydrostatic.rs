@@ -5,53 +5,15 @@
 
 mod common;
 
-use common::{hydrostatic_tank, interp, read_csv};
+use common::reference;
+use sph_core::cases::hydrostatic::{
+    PressureError as Measured, REFERENCE, hydrostatic_tank, pressure_error,
+};
 use sph_core::{Layer, Real, Simulation};
 
-struct Measured {
-    rms_pressure: Real,
-    bias: Real,
-    /// Mean `|rho - rho_exact| / rho0`, with `rho_exact` from Tait's equation at the exact
-    /// pressure: the hydrostatic compression itself (up to 1 % at the floor) is not an error.
-    mean_density_error: Real,
-    /// Mean `|rho - rho0| / rho0`, for the record.
-    mean_density_deviation: Real,
-    max_speed: Real,
-}
-
-/// Pressure error `(p - p_exact)/(rho0 g H)` of the particles selected by `pick`.
+/// Pressure error of the particles selected by `pick` against the reference table.
 fn measure(sim: &Simulation, depth: Real, pick: impl Fn(usize) -> bool) -> Measured {
-    let (_, rows) = read_csv("analytic_hydrostatic_pysph_tank.csv");
-    // The table is for H = 0.9, used in its scaled form p/(rho g H) against z/H.
-    let zh: Vec<Real> = rows.iter().map(|r| r[0] / 0.9).collect();
-    let ph: Vec<Real> = rows.iter().map(|r| r[2]).collect();
-    let p = sim.particles();
-    let rho0 = sim.params().fluid.rest_density;
-    let g = sim.params().gravity.length();
-    let idx: Vec<usize> = (0..p.len()).filter(|&i| pick(i)).collect();
-    let n = idx.len() as Real;
-    let exact_p = |i: usize| interp(&zh, &ph, p.x[i].z / depth) * rho0 * g * depth;
-    let stiffness = sim.params().fluid.stiffness();
-    let exact_rho = |i: usize| rho0 * (1.0 + exact_p(i) / stiffness).powf(1.0 / 7.0);
-    let err: Vec<Real> = idx
-        .iter()
-        .map(|&i| (p.pressure[i] - exact_p(i)) / (rho0 * g * depth))
-        .collect();
-    Measured {
-        rms_pressure: (err.iter().map(|e| e * e).sum::<Real>() / n).sqrt(),
-        bias: err.iter().sum::<Real>() / n,
-        mean_density_error: idx
-            .iter()
-            .map(|&i| (p.density[i] - exact_rho(i)).abs() / rho0)
-            .sum::<Real>()
-            / n,
-        mean_density_deviation: idx
-            .iter()
-            .map(|&i| (p.density[i] / rho0 - 1.0).abs())
-            .sum::<Real>()
-            / n,
-        max_speed: idx.iter().map(|&i| p.v[i].length()).fold(0.0, Real::max),
-    }
+    pressure_error(sim, depth, &reference(REFERENCE), pick).unwrap()
 }
 
 fn report(what: &str, sim: &Simulation, m: &Measured, vref: Real) {

@@ -12,24 +12,13 @@
 //! - adaptive: starts all Large with walls sampled at the Small spacing, splits within
 //!   `2 s_L` of the surface or above the 90th energy percentile, merges deeper than `4 s_L`.
 //!
-//! The scene and the error measure are the solver's own test helpers
-//! (`crates/sph-core/tests/common/mod.rs`: `martin_moyce`, `surge_history`, `surge_error`).
+//! The scenes are `sph_wavelet::scenes::martin_moyce_*`, the error measure
+//! `sph_core::cases::martin_moyce` (as in sph-core's `dam_break` test and `sph bench`).
 
-#[path = "../../sph-core/tests/common/mod.rs"]
-mod common;
-
-use common::{martin_moyce, martin_moyce_builder, surge_error, surge_history};
-use sph_core::{Real, SimParams, Simulation};
-use sph_wavelet::refine::{AdaptivityConfig, install};
-
-const TANK: Real = 0.3;
-
-fn build(p: SimParams, boundary_spacing: Real) -> Simulation {
-    martin_moyce_builder(p, TANK)
-        .boundary_spacing(boundary_spacing)
-        .build()
-        .expect("Martin & Moyce scene builds")
-}
+use sph_core::cases::martin_moyce::{REFERENCE, surge_error, surge_history};
+use sph_core::cases::{REFDATA_DIR, Table};
+use sph_core::{Real, Simulation};
+use sph_wavelet::scenes::{martin_moyce_adaptive, martin_moyce_coarse_fine, martin_moyce_scene};
 
 struct Row {
     name: &'static str,
@@ -40,14 +29,14 @@ struct Row {
     error: Real,
 }
 
-fn run(name: &'static str, mut sim: Simulation, t_max: Real) -> Row {
+fn run(name: &'static str, mut sim: Simulation, t_max: Real, reference: &Table) -> Row {
     let start = sim.particles().len();
     let t = std::time::Instant::now();
     let mut peak = start;
     let mut history = vec![(0.0, 1.0)];
     // surge_history in slices so the peak particle count is seen.
     for k in 1..=30 {
-        let part = surge_history(&mut sim, t_max * k as Real / 30.0, 1);
+        let part = surge_history(&mut sim, t_max * k as Real / 30.0, 1).expect("stable");
         history.push(part[1]);
         peak = peak.max(sim.particles().len());
     }
@@ -57,7 +46,7 @@ fn run(name: &'static str, mut sim: Simulation, t_max: Real) -> Row {
         end: sim.particles().count_per_layer(),
         peak,
         seconds: t.elapsed().as_secs_f64(),
-        error: surge_error(&history, t_max),
+        error: surge_error(&history, reference, t_max).expect("reference columns"),
     }
 }
 
@@ -68,27 +57,26 @@ fn main() {
         .collect();
     let across = args.first().copied().unwrap_or(10.0) as usize;
     let t_max = args.get(1).copied().unwrap_or(3.0);
-    let mut coarse = martin_moyce(across, TANK);
-    coarse.split_count = 8;
-    let s_l = coarse.spacing;
-    let s_s = coarse.layers().spacing[1];
-    let mut fine = coarse.clone();
-    fine.spacing = s_s;
-    let mut rows = vec![run("coarse", build(coarse.clone(), s_l), t_max)];
-    rows.push(run("fine", build(fine, s_s), t_max));
-    let mut sim = build(coarse, s_s);
+    let text = std::fs::read_to_string(format!("{REFDATA_DIR}/{REFERENCE}"))
+        .expect("shared/refdata beside the checkout");
+    let reference = Table::parse(&text).expect("reference table");
+    let (coarse, fine) = martin_moyce_coarse_fine(across);
+    let (s_l, s_s) = (coarse.spacing, fine.spacing);
+    let mut rows = vec![run(
+        "coarse",
+        martin_moyce_scene(coarse.clone(), s_l),
+        t_max,
+        &reference,
+    )];
+    rows.push(run(
+        "fine",
+        martin_moyce_scene(fine, s_s),
+        t_max,
+        &reference,
+    ));
     let by_energy = args.get(2).is_none_or(|e| *e != 0.0);
-    let mut config = AdaptivityConfig {
-        dist_split: 2.0 * s_l,
-        dist_merge: 4.0 * s_l,
-        ..AdaptivityConfig::default()
-    };
-    if !by_energy {
-        config.energy_split = sph_wavelet::EnergyThreshold::Absolute(1e30);
-        config.energy_merge = sph_wavelet::EnergyThreshold::Absolute(1e29);
-    }
-    install(&mut sim, config).expect("valid adaptivity");
-    rows.push(run("adaptive", sim, t_max));
+    let sim = martin_moyce_adaptive(coarse, by_energy).expect("valid adaptivity");
+    rows.push(run("adaptive", sim, t_max, &reference));
     println!(
         "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads",
         s_l * 1e3,

@@ -1,7 +1,8 @@
-//! Scenes shared by the overhead example and the `refine` benchmark, so both time the same
-//! thing.
+//! Scenes shared by the overhead and payoff examples, the `refine` benchmark and `sph bench`,
+//! so each times and measures the same thing.
 
-use crate::refine::{AdaptivityConfig, EnergyThreshold};
+use crate::refine::{AdaptivityConfig, ConfigError, EnergyThreshold, install};
+use sph_core::cases::martin_moyce::{martin_moyce, martin_moyce_builder};
 use sph_core::{
     Domain, FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3,
 };
@@ -42,4 +43,52 @@ pub fn no_event_config() -> AdaptivityConfig {
         dist_merge: 0.05,
         ..AdaptivityConfig::default()
     }
+}
+
+/// Tank length of the adaptive Martin & Moyce runs (m): the front reaches it after `T ~ 4`.
+pub const MM_TANK: Real = 0.3;
+
+/// The issue #4 trio on the Martin & Moyce (1952) dam break (`sph_core::cases::martin_moyce`)
+/// with `across` Large particles across the column and `n = 8` children per split:
+/// - `coarse`: Large only, spacing `s_L = a / across`;
+/// - `fine`: uniform at the Small spacing `s_L / cbrt(8) = s_L / 2`, which tiles the same
+///   periodic slab (4 `s_L`).
+pub fn martin_moyce_coarse_fine(across: usize) -> (SimParams, SimParams) {
+    let mut coarse = martin_moyce(across, MM_TANK);
+    coarse.split_count = 8;
+    let mut fine = coarse.clone();
+    fine.spacing = coarse.layers().spacing[1];
+    (coarse, fine)
+}
+
+/// The Martin & Moyce scene of `p` with walls sampled at `boundary_spacing`.
+pub fn martin_moyce_scene(p: SimParams, boundary_spacing: Real) -> Simulation {
+    martin_moyce_builder(p, MM_TANK)
+        .boundary_spacing(boundary_spacing)
+        .build()
+        .expect("Martin & Moyce scene builds")
+}
+
+/// The adaptive run of the trio: starts from `coarse` all Large with walls sampled at the
+/// Small spacing, splits within `2 s_L` of the surface (§4.3, geometric criterion) or, if
+/// `by_energy`, above the 90th percentile of wavelet energy (eqs 9-11), merges deeper than
+/// `4 s_L`.
+pub fn martin_moyce_adaptive(
+    coarse: SimParams,
+    by_energy: bool,
+) -> Result<Simulation, ConfigError> {
+    let s_l = coarse.spacing;
+    let s_s = coarse.layers().spacing[1];
+    let mut sim = martin_moyce_scene(coarse, s_s);
+    let mut config = AdaptivityConfig {
+        dist_split: 2.0 * s_l,
+        dist_merge: 4.0 * s_l,
+        ..AdaptivityConfig::default()
+    };
+    if !by_energy {
+        config.energy_split = EnergyThreshold::Absolute(1e30);
+        config.energy_merge = EnergyThreshold::Absolute(1e29);
+    }
+    install(&mut sim, config)?;
+    Ok(sim)
 }

@@ -98,10 +98,7 @@ pub struct TaylorGreen {
 impl TaylorGreen {
     /// Velocity at `x`.
     pub fn velocity(&self, x: Vec3) -> Vec3 {
-        let k = 2.0 * std::f64::consts::PI / self.length;
-        let (sx, cx) = (k * x.x).sin_cos();
-        let (sy, cy) = (k * x.y).sin_cos();
-        Vec3::new(self.amplitude * sx * cy, -self.amplitude * cx * sy, 0.0)
+        sph_core::cases::taylor_green::velocity(x, self.amplitude, self.length)
     }
 }
 

@@ -1,12 +1,13 @@
-//! Helpers shared by the physics contract tests: reference data, standard scenes, and shape
-//! measures of drops.
+//! Helpers shared by the physics contract tests: reading reference data, standard scenes, and
+//! shape measures of drops. The reference cases themselves are `sph_core::cases`.
 #![allow(dead_code)]
 // 3x3 matrix code reads better with indices.
 #![allow(clippy::needless_range_loop)]
 
+use sph_core::cases::Table;
 use sph_core::{
     Domain, FluidBlock, Layer, NegativePressure, Particles, Real, SimParams, Simulation,
-    SimulationBuilder, Solid, TimeStepping, Vec3,
+    SimulationBuilder, TimeStepping, Vec3,
 };
 use std::path::PathBuf;
 
@@ -14,9 +15,7 @@ pub mod droplet;
 
 /// `shared/refdata/` beside the checkout.
 pub fn refdata(name: &str) -> PathBuf {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/refdata")
-        .join(name);
+    let p = PathBuf::from(sph_core::cases::REFDATA_DIR).join(name);
     assert!(
         p.exists(),
         "reference data {} not found (shared/ must sit beside the checkout)",
@@ -25,109 +24,16 @@ pub fn refdata(name: &str) -> PathBuf {
     p
 }
 
-/// Reads a reference CSV: `#` comment lines, one header row, then numbers.
-pub fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<Real>>) {
+/// Reads a reference CSV of `shared/refdata/` ([`Table::parse`]).
+pub fn reference(name: &str) -> Table {
     let text = std::fs::read_to_string(refdata(name)).unwrap();
-    let mut lines = text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.trim().parse::<Real>().unwrap_or(Real::NAN))
-                .collect()
-        })
-        .collect();
-    (header, rows)
+    Table::parse(&text).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// Linear interpolation in a table sorted by `x`.
-pub fn interp(xs: &[Real], ys: &[Real], x: Real) -> Real {
-    if x <= xs[0] {
-        return ys[0];
-    }
-    for k in 1..xs.len() {
-        if x <= xs[k] {
-            let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
-            return ys[k - 1] + t * (ys[k] - ys[k - 1]);
-        }
-    }
-    *ys.last().unwrap()
-}
-
-/// A still tank after pysph `hydrostatic_tank.py` (Adami, Hu & Adams 2012, §6; the
-/// parameters of `shared/refdata/analytic_hydrostatic_pysph_tank.csv`): depth `depth`,
-/// `|g| = 1`, `c0 = 10 sqrt(g H)`, Re = sqrt(gH) H / nu = 100, as a thin slab periodic in y.
-/// Gravity is ramped in over `2 sqrt(H/g)` (pysph's `tdamp`). `small_below` fills the lower
-/// half of the column with Small particles and the upper half with Large ones.
-///
-/// Kernel: Wendland C2 with a support of 3 spacings. With the default cubic spline at 2
-/// spacings the lattice gradient sum `-sum V x_z dW/dz` is 1.020 instead of 1, which shows as
-/// a uniform 2 % pressure deficit here (measured: RMS 2.16 %, bias -2.0 %, max speed 0.35 %
-/// of sqrt(gH)); at 2.2 spacings the sum is 1.0016 but the lattice rearranges under load
-/// (RMS 3.3 %, max speed 2.7 %). Wendland C2 at 3 spacings: sum 0.9975, no rearrangement.
-pub fn hydrostatic_tank(spacing: Real, width: Real, depth: Real, small_below: bool) -> Simulation {
-    let support_factor = 3.0;
-    let slab = (2.0 * support_factor * spacing / spacing).ceil() * spacing;
-    // Room for walls one Large support thick at the Small spacing.
-    let margin = 4.0 * spacing;
-    let domain = Domain::new(
-        Vec3::new(-margin, 0.0, -margin),
-        Vec3::new(width + margin, slab, depth * 1.4 + margin),
-    )
-    .with_periodic([false, true, false]);
-    let mut p = SimParams::new(domain, spacing);
-    p.support_factor = support_factor;
-    p.kernel = sph_core::KernelKind::WendlandC2;
-    p.gravity = Vec3::new(0.0, 0.0, -1.0);
-    let vref = depth.sqrt();
-    p.fluid.speed_of_sound = 10.0 * vref;
-    p.fluid.viscosity = p.fluid.rest_density * vref * depth / 100.0;
-    p.fluid.artificial_viscosity = 0.0;
-    p.gravity_ramp = 2.0 * depth.sqrt();
-    let mut b = SimulationBuilder::new(p).solid(Solid::Tank {
-        min: Vec3::ZERO,
-        max: Vec3::new(width, slab, depth * 1.4),
-        open_top: true,
-    });
-    let block = |min: Vec3, max: Vec3, layer| FluidBlock {
-        min,
-        max,
-        layer,
-        velocity: Vec3::ZERO,
-        material: 0,
-    };
-    if small_below {
-        // Whole Small rows fill the lower half; Large rows the rest, touching. The slab is a
-        // whole number of Small spacings too only approximately, so the Small block spans it.
-        let ss = spacing / 3f64.cbrt();
-        let small_top = (0.5 * depth / ss).round() * ss;
-        let large_rows = ((depth - small_top) / spacing).round();
-        b = b
-            .fluid_block(block(
-                Vec3::ZERO,
-                Vec3::new(width, slab, small_top),
-                Layer::Small,
-            ))
-            .fluid_block(block(
-                Vec3::new(0.0, 0.0, small_top),
-                Vec3::new(width, slab, small_top + large_rows * spacing),
-                Layer::Large,
-            ));
-    } else {
-        b = b.fluid_block(block(
-            Vec3::ZERO,
-            Vec3::new(width, slab, depth),
-            Layer::Large,
-        ));
-    }
-    b.build().unwrap()
+/// Reads a reference CSV: its header and rows.
+pub fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<Real>>) {
+    let t = reference(name);
+    (t.header, t.rows)
 }
 
 /// Zero-gravity parameters in a box `[-half, half]^3`, nondimensional fluid (rho0 = 1).
@@ -288,87 +194,4 @@ pub fn zero_crossings(t: &[Real], q: &[Real]) -> Vec<Real> {
         }
     }
     out
-}
-
-/// Column width of Martin & Moyce (1952), `a = 2.25 in` (m).
-pub const MM_A: Real = 0.05715;
-
-/// The Martin & Moyce (1952) dam break, `n^2 = 2`: a column `a` wide and `2a` high at the
-/// left wall of an open tank `tank_len` long, as a thin slab periodic in y (4 spacings
-/// thick), `across` particles across the column width. `c0 = 10 sqrt(2 g H)`.
-pub fn martin_moyce(across: usize, tank_len: Real) -> SimParams {
-    let s = MM_A / across as Real;
-    let slab = 4.0 * s;
-    let wall = 3.0 * s;
-    let domain = Domain::new(
-        Vec3::new(-wall, 0.0, -wall),
-        Vec3::new(tank_len + wall, slab, 3.0 * MM_A),
-    )
-    .with_periodic([false, true, false]);
-    let mut p = SimParams::new(domain, s);
-    p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 2.0 * MM_A).sqrt();
-    p.fluid.viscosity = 1e-3;
-    p.fluid.artificial_viscosity = 0.02;
-    p
-}
-
-/// Builds the Martin & Moyce scene from its parameters.
-pub fn martin_moyce_sim(p: SimParams, tank_len: Real) -> Simulation {
-    martin_moyce_builder(p, tank_len)
-        .build()
-        .expect("Martin & Moyce scene builds")
-}
-
-/// The Martin & Moyce column and tank, for callers that set more on the builder.
-pub fn martin_moyce_builder(p: SimParams, tank_len: Real) -> SimulationBuilder {
-    let slab = p.domain.max.y;
-    SimulationBuilder::new(p)
-        .fluid_block(FluidBlock {
-            min: Vec3::ZERO,
-            max: Vec3::new(MM_A, slab, 2.0 * MM_A),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 0,
-        })
-        .solid(Solid::Tank {
-            min: Vec3::ZERO,
-            max: Vec3::new(tank_len, slab, 2.5 * MM_A),
-            open_top: true,
-        })
-}
-
-/// The surge front: the largest x of a fluid particle with at least `min_neighbors` fluid
-/// neighbours in the last step's lists, so isolated droplets ahead of the front do not count.
-pub fn surge_front(sim: &Simulation, min_neighbors: usize) -> Real {
-    let p = sim.particles();
-    let nb = sim.neighbor_lists();
-    (0..p.len())
-        .filter(|&i| nb.len() == p.len() && nb.of(i).len() >= min_neighbors)
-        .map(|i| p.x[i].x)
-        .fold(0.0, Real::max)
-}
-
-/// Runs a dam break to `T = t_max` (T = t sqrt(2g/a)) and returns (T, Z = front/a) samples.
-pub fn surge_history(sim: &mut Simulation, t_max: Real, samples: usize) -> Vec<(Real, Real)> {
-    let scale = (2.0 * 9.81 / MM_A).sqrt();
-    let mut out = vec![(0.0, 1.0)];
-    for k in 1..=samples {
-        let t = t_max * k as Real / samples as Real / scale;
-        sim.run_until(t).expect("dam break stays stable");
-        out.push((sim.time() * scale, surge_front(sim, 5) / MM_A));
-    }
-    out
-}
-
-/// Mean relative error of a simulated surge history against Martin & Moyce's tabulated front
-/// (`shared/refdata/martin_moyce_1952_surge_front_n2_2_a2.25in_table.csv`) for `T <= t_max`.
-pub fn surge_error(history: &[(Real, Real)], t_max: Real) -> Real {
-    let (_, rows) = read_csv("martin_moyce_1952_surge_front_n2_2_a2.25in_table.csv");
-    let ts: Vec<Real> = history.iter().map(|h| h.0).collect();
-    let zs: Vec<Real> = history.iter().map(|h| h.1).collect();
-    let pts: Vec<&Vec<Real>> = rows.iter().filter(|r| r[0] <= t_max).collect();
-    pts.iter()
-        .map(|r| (interp(&ts, &zs, r[0]) - r[1]).abs() / r[1])
-        .sum::<Real>()
-        / pts.len() as Real
 }

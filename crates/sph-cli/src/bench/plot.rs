@@ -1,0 +1,217 @@
+//! The error-against-wall-time plot of `sph bench accuracy`: log–log, one curve per
+//! configuration family, as SVG and PNG (`plotters`).
+//!
+//! plotters is built without a font engine (no system fonts needed): the SVG backend writes
+//! `<text>` elements, and the PNG goes through [`Font8x8`], which draws text with the 8x8
+//! bitmap font that `render` uses.
+
+use super::accuracy::Row;
+use font8x8::{BASIC_FONTS, UnicodeFonts};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+};
+
+/// Plot size (pixels).
+pub const SIZE: (u32, u32) = (1100, 750);
+
+/// The curves: (family, points sorted by wall time), rows with a non-positive error left out
+/// (the reference runs, error 0, have no place on a log axis).
+fn curves(rows: &[Row]) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut out: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for r in rows.iter().filter(|r| r.error > 0.0 && r.wall_s > 0.0) {
+        let family = r.config.family();
+        let point = (r.wall_s, r.error);
+        match out.iter_mut().find(|(f, _)| *f == family) {
+            Some((_, pts)) => pts.push(point),
+            None => out.push((family, vec![point])),
+        }
+    }
+    for (_, pts) in &mut out {
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    out
+}
+
+/// Draws the plot on any backend.
+fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), String> {
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let curves = curves(rows);
+    let all = curves.iter().flat_map(|(_, p)| p.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in all {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if curves.is_empty() {
+        (x0, x1, y0, y1) = (0.1, 1.0, 0.01, 1.0);
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (x0 / 1.5..x1 * 1.5).log_scale(),
+            (y0 / 1.5..y1 * 3.0).log_scale(),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time (s)")
+        .y_desc("relative error")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, (family, pts)) in curves.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().copied(),
+                Color::stroke_width(&color, 2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(family.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        chart
+            .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// The plot as an SVG document.
+pub fn svg(rows: &[Row], title: &str) -> Result<String, String> {
+    let mut out = String::new();
+    draw(SVGBackend::with_string(&mut out, SIZE), rows, title)?;
+    Ok(out)
+}
+
+/// The plot as a PNG file's bytes.
+pub fn png(rows: &[Row], title: &str) -> Result<Vec<u8>, String> {
+    let (w, h) = SIZE;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    draw(
+        Font8x8(BitMapBackend::with_buffer(&mut rgb, SIZE)),
+        rows,
+        title,
+    )?;
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header()
+        .and_then(|mut wr| wr.write_image_data(&rgb))
+        .map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// A bitmap backend that draws text with the 8x8 bitmap font (scaled to the style's size),
+/// everything else as [`BitMapBackend`] does.
+struct Font8x8<'a>(BitMapBackend<'a>);
+
+/// Pixels per font pixel for a font of `size` points.
+fn scale(size: f64) -> i32 {
+    ((size / 9.0).round() as i32).max(1)
+}
+
+impl DrawingBackend for Font8x8<'_> {
+    type ErrorType = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.0.get_size()
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.ensure_prepared()
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.present()
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_pixel(point, color)
+    }
+
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_line(from, to, style)
+    }
+
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_rect(upper_left, bottom_right, style, fill)
+    }
+
+    fn estimate_text_size<TStyle: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &TStyle,
+    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        let s = scale(style.size()) as u32;
+        Ok((8 * s * text.chars().count() as u32, 8 * s))
+    }
+
+    fn draw_text<TStyle: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &TStyle,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let s = scale(style.size());
+        let (w, h) = (8 * s * text.chars().count() as i32, 8 * s);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0,
+            HPos::Right => -w,
+            HPos::Center => -w / 2,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0,
+            VPos::Center => -h / 2,
+            VPos::Bottom => -h,
+        };
+        let trans = style.transform();
+        let color = style.color();
+        let (width, height) = self.get_size();
+        for (k, ch) in text.chars().enumerate() {
+            let glyph = BASIC_FONTS.get(ch).unwrap_or([0; 8]);
+            for (row, bits) in glyph.iter().enumerate() {
+                for col in (0..8).filter(|c| bits & (1 << c) != 0) {
+                    for (a, b) in (0..s).flat_map(|a| (0..s).map(move |b| (a, b))) {
+                        let x = (8 * k as i32 + col) * s + a + dx;
+                        let y = row as i32 * s + b + dy;
+                        let (x, y) = trans.transform(x, y);
+                        let (x, y) = (pos.0 + x, pos.1 + y);
+                        if x >= 0 && y >= 0 && x < width as i32 && y < height as i32 {
+                            self.0.draw_pixel((x, y), color)?;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

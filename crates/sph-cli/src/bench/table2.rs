@@ -1,0 +1,145 @@
+//! `sph bench table2`: the paper's Table 2 on our code (SPEC §6): ms per step of a normal SPH
+//! step, an adaptive step, surface tracking and split-merge, at 16,000 and 120,000 particles
+//! (960,000 with `--full`), with particle-steps per second and the 1 -> 2 thread speed-up.
+//!
+//! The scene is `sph_wavelet::scenes::dam_break_column` (the `refine` criterion bench and the
+//! `overhead` example's), the adaptive step that scene with every adaptive pass installed
+//! under `no_event_config` thresholds: every criterion and the split/merge decision run, no
+//! event fires, so both runs keep the same particles and the difference is the adaptive
+//! passes alone. Per-pass times are `Simulation::timings`.
+
+use sph_core::Simulation;
+use sph_wavelet::refine::install;
+use sph_wavelet::scenes::{dam_break_column, no_event_config};
+
+/// The paper's rows (SPEC §6, Table 2): particles, normal, adaptive, surface tracking,
+/// split-merge (ms per frame, one core of a 2.4 GHz Core i7).
+pub const PAPER: [(usize, f64, f64, f64, f64); 3] = [
+    (16_000, 107.0, 405.0, 248.0, 2.0),
+    (120_000, 1508.0, 3123.0, 1869.0, 19.0),
+    (960_000, 12_500.0, 21_600.0, 12_900.0, 104.0),
+];
+
+/// Pass names of the surface tracking column (sph-wavelet's passes).
+const SURFACE_TRACKING: [&str; 2] = ["surface detection", "distance field"];
+/// Pass name of the split-merge column.
+const SPLIT_MERGE: &str = "split/merge";
+
+/// One measured size at one thread count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Fluid particles.
+    pub particles: usize,
+    /// Rayon threads.
+    pub threads: usize,
+    /// Plain step (ms).
+    pub normal_ms: f64,
+    /// Adaptive step (ms).
+    pub adaptive_ms: f64,
+    /// Surface detection + distance field (ms per step).
+    pub surface_ms: f64,
+    /// Wavelet energy (ms per step).
+    pub wavelet_ms: f64,
+    /// Split/merge decision and events (ms per step).
+    pub split_merge_ms: f64,
+}
+
+/// Mean wall time per step (s) of `steps` steps after `warmup`, timings reset after warm-up.
+fn time_steps(sim: &mut Simulation, warmup: usize, steps: usize) -> Result<f64, String> {
+    for _ in 0..warmup {
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    sim.reset_timings();
+    let t = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step().map_err(|e| e.to_string())?;
+    }
+    Ok(t.elapsed().as_secs_f64() / steps as f64)
+}
+
+/// Milliseconds per step of the passes named `names`.
+fn pass_ms(sim: &Simulation, names: &[&str], steps: usize) -> f64 {
+    let total: f64 = sim
+        .timings()
+        .entries()
+        .iter()
+        .filter(|e| names.contains(&e.name))
+        .map(|e| e.total.as_secs_f64())
+        .sum();
+    1e3 * total / steps as f64
+}
+
+/// Measures one size on a rayon pool of `threads` threads.
+pub fn measure(n: usize, threads: usize, warmup: usize, steps: usize) -> Result<Timing, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    pool.install(|| {
+        let mut plain = dam_break_column(n);
+        let normal = time_steps(&mut plain, warmup, steps)?;
+        let mut adaptive = dam_break_column(n);
+        install(&mut adaptive, no_event_config()).map_err(|e| e.to_string())?;
+        let adaptive_s = time_steps(&mut adaptive, warmup, steps)?;
+        Ok(Timing {
+            particles: plain.particles().len(),
+            threads,
+            normal_ms: 1e3 * normal,
+            adaptive_ms: 1e3 * adaptive_s,
+            surface_ms: pass_ms(&adaptive, &SURFACE_TRACKING, steps),
+            wavelet_ms: pass_ms(&adaptive, &["wavelet energy"], steps),
+            split_merge_ms: pass_ms(&adaptive, &[SPLIT_MERGE], steps),
+        })
+    })
+}
+
+/// The markdown table: for each size, our 1-thread and 2-thread rows beside the paper's.
+pub fn markdown(rows: &[Timing]) -> String {
+    let mut out = String::from(
+        "| particles | source | normal SPH (ms) | adaptive SPH (ms) | surface tracking (ms) | split-merge (ms) | wavelet energy (ms) | particle-steps/s (normal) | particle-steps/s (adaptive) | speed-up 1->2 threads (normal / adaptive) |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
+    );
+    let mut sizes: Vec<usize> = rows.iter().map(|r| r.particles).collect();
+    sizes.dedup();
+    for n in sizes {
+        let paper = PAPER
+            .iter()
+            .min_by_key(|p| p.0.abs_diff(n))
+            .expect("paper rows");
+        out += &format!(
+            "| {} | paper (1 thread) | {} | {} | {} | {} | - | {:.0} | {:.0} | - |\n",
+            paper.0,
+            paper.1,
+            paper.2,
+            paper.3,
+            paper.4,
+            paper.0 as f64 / (paper.1 * 1e-3),
+            paper.0 as f64 / (paper.2 * 1e-3)
+        );
+        let one = rows.iter().find(|r| r.particles == n && r.threads == 1);
+        for r in rows.iter().filter(|r| r.particles == n) {
+            let speedup = match (one, r.threads) {
+                (Some(o), t) if t > 1 => format!(
+                    "{:.2} / {:.2}",
+                    o.normal_ms / r.normal_ms,
+                    o.adaptive_ms / r.adaptive_ms
+                ),
+                _ => "-".into(),
+            };
+            out += &format!(
+                "| {} | ours ({} thread{}) | {:.1} | {:.1} | {:.1} | {:.2} | {:.1} | {:.0} | {:.0} | {} |\n",
+                r.particles,
+                r.threads,
+                if r.threads == 1 { "" } else { "s" },
+                r.normal_ms,
+                r.adaptive_ms,
+                r.surface_ms,
+                r.split_merge_ms,
+                r.wavelet_ms,
+                r.particles as f64 / (r.normal_ms * 1e-3),
+                r.particles as f64 / (r.adaptive_ms * 1e-3),
+                speedup
+            );
+        }
+    }
+    out
+}
