@@ -8,6 +8,7 @@
 
 mod cfl_sweep;
 mod disorder;
+mod extreme;
 mod failed_step;
 mod impact;
 mod long_run;
