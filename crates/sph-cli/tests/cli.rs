@@ -17,3 +17,6 @@ mod run;
 
 // `sph export`, `sph mesh`, `sph render`: files for ParaView, Blender and image viewers.
 mod export;
+
+// `sph bench accuracy --quick`: the physics bounds of the reference cases, and the files.
+mod bench;

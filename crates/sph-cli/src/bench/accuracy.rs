@@ -178,16 +178,20 @@ pub fn matrix(quick: bool) -> Vec<Config> {
     use Sizes::*;
     use Stepping::*;
     let mut m = Vec::new();
-    let (mm, tank, tg, adaptive): (&[usize], &[usize], &[usize], &[usize]) = if quick {
-        (&[10], &[20], &[20], &[6])
-    } else {
-        (
-            &[8, 10, 14, 20],
-            &[10, 15, 20, 30],
-            &[16, 20, 30, 40],
-            &[6, 8, 10],
-        )
-    };
+    // Particles across: Martin & Moyce column width, tank depth, vortex period, adaptive
+    // column width (Large). The quick tank is coarse: a 30-across tank takes ~10 minutes.
+    let (mm, tank, tank_fixed, tg, adaptive): (&[usize], &[usize], &[usize], &[usize], &[usize]) =
+        if quick {
+            (&[10], &[10], &[], &[20], &[6])
+        } else {
+            (
+                &[8, 10, 14, 20],
+                &[8, 10, 15, 20],
+                &[10, 15],
+                &[16, 20, 30, 40],
+                &[6, 8, 10],
+            )
+        };
     for &n in mm {
         for k in KernelKind::ALL {
             m.push(c(MartinMoyce, n, k, Cfl, Uniform));
@@ -196,9 +200,9 @@ pub fn matrix(quick: bool) -> Vec<Config> {
     }
     for &n in tank {
         m.push(c(Hydrostatic, n, WendlandC2, Cfl, Uniform));
-        if !quick {
-            m.push(c(Hydrostatic, n, WendlandC2, Fixed, Uniform));
-        }
+    }
+    for &n in tank_fixed {
+        m.push(c(Hydrostatic, n, WendlandC2, Fixed, Uniform));
     }
     for &n in tg {
         m.push(c(TaylorGreen, n, WendlandC2, Cfl, Uniform));

@@ -14,7 +14,7 @@ use plotters_backend::{
 };
 
 /// Plot size (pixels).
-pub const SIZE: (u32, u32) = (1100, 750);
+pub const SIZE: (u32, u32) = (1200, 800);
 
 /// The curves: (family, points sorted by wall time), rows with a non-positive error left out
 /// (the reference runs, error 0, have no place on a log axis).
@@ -48,7 +48,7 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
         (x0, x1, y0, y1) = (0.1, 1.0, 0.01, 1.0);
     }
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
+        .caption(title, ("sans-serif", 24))
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(80)
@@ -61,7 +61,8 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
         .configure_mesh()
         .x_desc("wall time (s)")
         .y_desc("relative error")
-        .label_style(("sans-serif", 14))
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 18))
         .draw()
         .map_err(|e| e.to_string())?;
     for (k, (family, pts)) in curves.iter().enumerate() {
@@ -82,7 +83,7 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(("sans-serif", 18))
         .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(|e| e.to_string())?;
@@ -119,9 +120,11 @@ pub fn png(rows: &[Row], title: &str) -> Result<Vec<u8>, String> {
 /// everything else as [`BitMapBackend`] does.
 struct Font8x8<'a>(BitMapBackend<'a>);
 
-/// Pixels per font pixel for a font of `size` points.
+/// Pixels per font pixel for a font of `size` points: the widest whole scale whose glyphs
+/// (8 pixels a character) fit the width plotters lays the text out for (its estimate without
+/// a font engine: `0.7 size / 1.24^2` a character).
 fn scale(size: f64) -> i32 {
-    ((size / 9.0).round() as i32).max(1)
+    ((0.7 * size / 1.24 / 1.24 / 8.0).floor() as i32).max(1)
 }
 
 impl DrawingBackend for Font8x8<'_> {
