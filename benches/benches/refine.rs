@@ -1,10 +1,16 @@
 //! The adaptive step (Algorithm 2, all four passes of `sph-wavelet`) against the plain step
-//! at the same particle count (issue #4: adaptive <= 1.3 x plain). The adaptive run uses
-//! [`sph_wavelet::scenes::no_event_config`], so both time the same particles.
+//! at the same particle count (issue #4: adaptive <= 1.3 x plain), and the paper's Table 2
+//! columns within it (issue #6): "surface tracking" and "split-merge", timed from the
+//! step's own per-pass timings (`sph bench table2` prints the same columns). The adaptive
+//! run uses [`sph_wavelet::scenes::no_event_config`], so both time the same particles.
 
 use criterion::{BenchmarkId, Criterion, Throughput};
+use sph_core::Simulation;
 use sph_wavelet::refine::install;
-use sph_wavelet::scenes::{dam_break_column, no_event_config};
+use sph_wavelet::scenes::{
+    SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, dam_break_column, no_event_config,
+};
+use std::time::Duration;
 
 /// Particle counts: the paper's Table 2 rows 16k and 120k (cut down under `cfg(test)`).
 #[cfg(not(test))]
@@ -32,7 +38,31 @@ pub fn refine(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter(|| sim.step().expect("stable step"))
             });
+            if adaptive {
+                for (column, passes) in [
+                    ("surface tracking", &SURFACE_TRACKING_PASSES[..]),
+                    ("split-merge", &[SPLIT_MERGE_PASS][..]),
+                ] {
+                    g.bench_with_input(BenchmarkId::new(column, n), &n, |b, _| {
+                        b.iter_custom(|iters| passes_time(&mut sim, passes, iters))
+                    });
+                }
+            }
         }
     }
     g.finish();
+}
+
+/// Time spent in `passes` over `iters` full steps, from the step's per-pass timings.
+fn passes_time(sim: &mut Simulation, passes: &[&str], iters: u64) -> Duration {
+    sim.reset_timings();
+    for _ in 0..iters {
+        sim.step().expect("stable step");
+    }
+    sim.timings()
+        .entries()
+        .iter()
+        .filter(|e| passes.contains(&e.name))
+        .map(|e| e.total)
+        .sum()
 }

@@ -215,7 +215,7 @@ fn bench(b: sph_cli::bench::BenchCommand) -> Result<(), Failure> {
         BenchCommand::Table2(a) => table2(&a),
     }
     .map_err(|e| match e {
-        BenchError::Reference { .. } => invalid(e),
+        BenchError::Reference { .. } | BenchError::Input { .. } => invalid(e),
         _ => Failure::Run(e.into()),
     })
 }

@@ -95,3 +95,22 @@ fn quick_matrix_meets_the_physics_bounds() {
     let svg = std::fs::read_to_string(dir.path().join("accuracy.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("wall time (s)"));
 }
+
+/// A missing reference folder is invalid input (exit 2), named in the message, before any run.
+#[test]
+fn missing_refdata_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _, stderr) = crate::util::output(
+        crate::util::sph()
+            .args(["bench", "accuracy", "--quick", "--refdata"])
+            .arg(dir.path().join("nowhere"))
+            .arg("--out")
+            .arg(dir.path()),
+    );
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("reference data") && stderr.contains("nowhere"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("accuracy.csv").exists());
+}

@@ -92,3 +92,14 @@ pub fn martin_moyce_adaptive(
     install(&mut sim, config)?;
     Ok(sim)
 }
+
+/// The passes of the paper's Table 2 column "surface tracking" (SPEC §6): surface detection
+/// (eq 12) and the distance field (Algorithm 1), by their timing names.
+pub const SURFACE_TRACKING_PASSES: [&str; 2] = ["surface detection", "distance field"];
+
+/// The pass of Table 2's column "split-merge" (§4.3-4.4), by its timing name.
+pub const SPLIT_MERGE_PASS: &str = "split/merge";
+
+/// The wavelet-energy pass (eqs 9-11), by its timing name: part of the adaptive step, in no
+/// column of Table 2 of its own.
+pub const WAVELET_PASS: &str = "wavelet energy";

@@ -15,6 +15,7 @@
 //! Only f64 exists (`sph_core::Real`), so there is no f32 column.
 
 use super::BenchError;
+use super::plot::Point;
 use sph_core::cases::{Table, hydrostatic, martin_moyce, taylor_green};
 use sph_core::{KernelKind, Real, SimParams, Simulation, TimeStepping};
 use sph_wavelet::scenes::{martin_moyce_adaptive, martin_moyce_coarse_fine, martin_moyce_scene};
@@ -408,4 +409,50 @@ pub fn csv(rows: &[Row]) -> String {
         );
     }
     out
+}
+
+/// The plot's points of measured rows.
+pub fn points(rows: &[Row]) -> Vec<Point> {
+    rows.iter()
+        .map(|r| Point {
+            family: r.config.family(),
+            wall_s: r.wall_s,
+            error: r.error,
+        })
+        .collect()
+}
+
+/// The plot's points of a CSV written by [`csv`] (columns `family`, `wall_s`, `error`), to
+/// redraw a committed result without rerunning it.
+pub fn points_from_csv(text: &str) -> Result<Vec<Point>, String> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or("empty CSV")?.split(',').collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).ok_or(format!(
+            "CSV: no column '{name}' (header: {})",
+            header.join(",")
+        ))
+    };
+    let (f, w, e) = (col("family")?, col("wall_s")?, col("error")?);
+    lines
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(k, l)| {
+            let cells: Vec<&str> = l.split(',').collect();
+            let num = |i: usize, what: &str| {
+                cells
+                    .get(i)
+                    .and_then(|c| c.trim().parse::<f64>().ok())
+                    .ok_or(format!("CSV line {}: {what} is not a number", k + 2))
+            };
+            Ok(Point {
+                family: cells
+                    .get(f)
+                    .ok_or(format!("CSV line {}: no family", k + 2))?
+                    .to_string(),
+                wall_s: num(w, "wall_s")?,
+                error: num(e, "error")?,
+            })
+        })
+        .collect()
 }

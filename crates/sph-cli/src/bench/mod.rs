@@ -28,6 +28,14 @@ pub enum BenchError {
         /// The solver's error.
         error: String,
     },
+    /// An input file (a CSV to replot) could not be used.
+    #[error("{path}: {why}")]
+    Input {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        why: String,
+    },
     /// Writing the results failed.
     #[error("writing {path}: {why}")]
     Write {
@@ -59,6 +67,9 @@ pub struct AccuracyArgs {
     /// Folder of the reference tables (default: shared/refdata beside the checkout).
     #[arg(long)]
     pub refdata: Option<PathBuf>,
+    /// Run nothing: redraw accuracy.svg and accuracy.png in --out from this accuracy.csv.
+    #[arg(long, value_name = "CSV", conflicts_with = "quick")]
+    pub replot: Option<PathBuf>,
 }
 
 /// `sph bench table2`
@@ -73,10 +84,22 @@ pub struct Table2Args {
     /// Timed steps per run (after 3 warm-up steps).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: u64,
+    /// Interleaved repeats of every run; the table shows the fastest of each column.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    pub repeat: u64,
 }
 
 /// Runs `sph bench accuracy`: prints each row as it is measured, then writes the files.
 pub fn accuracy(a: &AccuracyArgs) -> Result<(), BenchError> {
+    if let Some(csv) = &a.replot {
+        let bad = |why: String| BenchError::Input {
+            path: csv.display().to_string(),
+            why,
+        };
+        let text = std::fs::read_to_string(csv).map_err(|e| bad(e.to_string()))?;
+        let points = accuracy::points_from_csv(&text).map_err(bad)?;
+        return write_plots(&a.out, &points, &plot_title(false));
+    }
     let dir = a
         .refdata
         .clone()
@@ -101,40 +124,59 @@ pub fn accuracy(a: &AccuracyArgs) -> Result<(), BenchError> {
     write_results(&a.out, &rows, a.quick)
 }
 
+/// The plot's title.
+fn plot_title(quick: bool) -> String {
+    format!(
+        "sph bench accuracy{}: error against wall time ({} threads, f64)",
+        if quick { " --quick" } else { "" },
+        rayon::current_num_threads()
+    )
+}
+
+/// Writes `bytes` to `out/name`, creating `out`.
+fn write_file(out: &std::path::Path, name: &str, bytes: &[u8]) -> Result<(), BenchError> {
+    let fail = |path: &std::path::Path, e: std::io::Error| BenchError::Write {
+        path: path.display().to_string(),
+        why: e.to_string(),
+    };
+    std::fs::create_dir_all(out).map_err(|e| fail(out, e))?;
+    let path = out.join(name);
+    std::fs::write(&path, bytes).map_err(|e| fail(&path, e))
+}
+
+/// Writes accuracy.svg and accuracy.png into `out`.
+fn write_plots(
+    out: &std::path::Path,
+    points: &[plot::Point],
+    title: &str,
+) -> Result<(), BenchError> {
+    let plot_err = |why: String| BenchError::Write {
+        path: out.join("accuracy.*").display().to_string(),
+        why,
+    };
+    write_file(
+        out,
+        "accuracy.svg",
+        plot::svg(points, title).map_err(plot_err)?.as_bytes(),
+    )?;
+    write_file(
+        out,
+        "accuracy.png",
+        &plot::png(points, title).map_err(plot_err)?,
+    )?;
+    println!("wrote {}/accuracy.{{svg,png}}", out.display());
+    Ok(())
+}
+
 /// Writes accuracy.csv, accuracy.svg and accuracy.png into `out`.
 pub fn write_results(
     out: &std::path::Path,
     rows: &[accuracy::Row],
     quick: bool,
 ) -> Result<(), BenchError> {
-    let write = |name: &str, bytes: &[u8]| {
-        let path = out.join(name);
-        std::fs::write(&path, bytes).map_err(|e| BenchError::Write {
-            path: path.display().to_string(),
-            why: e.to_string(),
-        })
-    };
-    std::fs::create_dir_all(out).map_err(|e| BenchError::Write {
-        path: out.display().to_string(),
-        why: e.to_string(),
-    })?;
-    let title = format!(
-        "sph bench accuracy{}: error against wall time ({} threads)",
-        if quick { " --quick" } else { "" },
-        rayon::current_num_threads()
-    );
-    let plot_err = |why: String| BenchError::Write {
-        path: out.join("accuracy.*").display().to_string(),
-        why,
-    };
-    write("accuracy.csv", accuracy::csv(rows).as_bytes())?;
-    write(
-        "accuracy.svg",
-        plot::svg(rows, &title).map_err(plot_err)?.as_bytes(),
-    )?;
-    write("accuracy.png", &plot::png(rows, &title).map_err(plot_err)?)?;
-    println!("wrote {}/accuracy.{{csv,svg,png}}", out.display());
-    Ok(())
+    write_file(out, "accuracy.csv", accuracy::csv(rows).as_bytes())?;
+    println!("wrote {}/accuracy.csv", out.display());
+    write_plots(out, &accuracy::points(rows), &plot_title(quick))
 }
 
 /// Runs `sph bench table2` and prints the markdown table.
@@ -147,15 +189,30 @@ pub fn table2(a: &Table2Args) -> Result<(), BenchError> {
         sizes.push(960_000);
     }
     let steps = if a.quick { 5 } else { a.steps as usize };
+    let mut runs: Vec<table2::Timing> = Vec::new();
+    // Repeats interleaved, so slow phases of other load hit every configuration alike.
+    for _ in 0..a.repeat {
+        for &n in &sizes {
+            for threads in [1, 2] {
+                let t =
+                    table2::measure(n, threads, 3, steps).map_err(|e| BenchError::Unstable {
+                        configuration: format!("table2 {n} particles, {threads} threads"),
+                        error: e,
+                    })?;
+                eprintln!("{t:?}");
+                runs.push(t);
+            }
+        }
+    }
     let mut rows = Vec::new();
-    for n in sizes {
+    for &n in &sizes {
         for threads in [1, 2] {
-            let t = table2::measure(n, threads, 3, steps).map_err(|e| BenchError::Unstable {
-                configuration: format!("table2 {n} particles, {threads} threads"),
-                error: e,
-            })?;
-            eprintln!("{t:?}");
-            rows.push(t);
+            let same: Vec<_> = runs
+                .iter()
+                .copied()
+                .filter(|t| t.threads == threads && t.particles.abs_diff(n) < n / 10)
+                .collect();
+            rows.extend(table2::fastest(&same));
         }
     }
     println!("{}", table2::markdown(&rows));

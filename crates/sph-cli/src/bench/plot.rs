@@ -5,7 +5,6 @@
 //! `<text>` elements, and the PNG goes through [`Font8x8`], which draws text with the 8x8
 //! bitmap font that `render` uses.
 
-use super::accuracy::Row;
 use font8x8::{BASIC_FONTS, UnicodeFonts};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
@@ -16,12 +15,39 @@ use plotters_backend::{
 /// Plot size (pixels).
 pub const SIZE: (u32, u32) = (1200, 800);
 
-/// The curves: (family, points sorted by wall time), rows with a non-positive error left out
-/// (the reference runs, error 0, have no place on a log axis).
-fn curves(rows: &[Row]) -> Vec<(String, Vec<(f64, f64)>)> {
+/// Curve colours, far apart from each other (cycled past 12 curves).
+const COLOURS: [RGBColor; 12] = [
+    RGBColor(230, 25, 75),
+    RGBColor(60, 180, 75),
+    RGBColor(0, 130, 200),
+    RGBColor(245, 130, 48),
+    RGBColor(145, 30, 180),
+    RGBColor(70, 200, 220),
+    RGBColor(240, 50, 230),
+    RGBColor(128, 128, 0),
+    RGBColor(0, 0, 0),
+    RGBColor(170, 110, 40),
+    RGBColor(0, 128, 128),
+    RGBColor(128, 128, 128),
+];
+
+/// One point of the plot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// The curve it belongs to.
+    pub family: String,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// Relative error.
+    pub error: f64,
+}
+
+/// The curves: (family, points sorted by wall time), points with a non-positive error left
+/// out (the reference runs, error 0, have no place on a log axis).
+fn curves(points: &[Point]) -> Vec<(String, Vec<(f64, f64)>)> {
     let mut out: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for r in rows.iter().filter(|r| r.error > 0.0 && r.wall_s > 0.0) {
-        let family = r.config.family();
+    for r in points.iter().filter(|r| r.error > 0.0 && r.wall_s > 0.0) {
+        let family = r.family.clone();
         let point = (r.wall_s, r.error);
         match out.iter_mut().find(|(f, _)| *f == family) {
             Some((_, pts)) => pts.push(point),
@@ -35,10 +61,10 @@ fn curves(rows: &[Row]) -> Vec<(String, Vec<(f64, f64)>)> {
 }
 
 /// Draws the plot on any backend.
-fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), String> {
+fn draw<B: DrawingBackend>(backend: B, points: &[Point], title: &str) -> Result<(), String> {
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let curves = curves(rows);
+    let curves = curves(points);
     let all = curves.iter().flat_map(|(_, p)| p.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in all {
@@ -54,7 +80,8 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
         .y_label_area_size(80)
         .build_cartesian_2d(
             (x0 / 1.5..x1 * 1.5).log_scale(),
-            (y0 / 1.5..y1 * 3.0).log_scale(),
+            // Headroom above the data for the legend (a third of the height).
+            (y0 / 1.5..y1 * 10.0).log_scale(),
         )
         .map_err(|e| e.to_string())?;
     chart
@@ -66,15 +93,13 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
         .draw()
         .map_err(|e| e.to_string())?;
     for (k, (family, pts)) in curves.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
+        let color = COLOURS[k % COLOURS.len()];
+        let line = Color::stroke_width(&color, 3);
         chart
-            .draw_series(LineSeries::new(
-                pts.iter().copied(),
-                Color::stroke_width(&color, 2),
-            ))
+            .draw_series(LineSeries::new(pts.iter().copied(), line))
             .map_err(|e| e.to_string())?
             .label(family.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], line));
         chart
             .draw_series(pts.iter().map(|p| Circle::new(*p, 4, color.filled())))
             .map_err(|e| e.to_string())?;
@@ -91,19 +116,19 @@ fn draw<B: DrawingBackend>(backend: B, rows: &[Row], title: &str) -> Result<(), 
 }
 
 /// The plot as an SVG document.
-pub fn svg(rows: &[Row], title: &str) -> Result<String, String> {
+pub fn svg(points: &[Point], title: &str) -> Result<String, String> {
     let mut out = String::new();
-    draw(SVGBackend::with_string(&mut out, SIZE), rows, title)?;
+    draw(SVGBackend::with_string(&mut out, SIZE), points, title)?;
     Ok(out)
 }
 
 /// The plot as a PNG file's bytes.
-pub fn png(rows: &[Row], title: &str) -> Result<Vec<u8>, String> {
+pub fn png(points: &[Point], title: &str) -> Result<Vec<u8>, String> {
     let (w, h) = SIZE;
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     draw(
         Font8x8(BitMapBackend::with_buffer(&mut rgb, SIZE)),
-        rows,
+        points,
         title,
     )?;
     let mut out = Vec::new();

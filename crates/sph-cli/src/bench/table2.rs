@@ -10,7 +10,9 @@
 
 use sph_core::Simulation;
 use sph_wavelet::refine::install;
-use sph_wavelet::scenes::{dam_break_column, no_event_config};
+use sph_wavelet::scenes::{
+    SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, WAVELET_PASS, dam_break_column, no_event_config,
+};
 
 /// The paper's rows (SPEC §6, Table 2): particles, normal, adaptive, surface tracking,
 /// split-merge (ms per frame, one core of a 2.4 GHz Core i7).
@@ -19,11 +21,6 @@ pub const PAPER: [(usize, f64, f64, f64, f64); 3] = [
     (120_000, 1508.0, 3123.0, 1869.0, 19.0),
     (960_000, 12_500.0, 21_600.0, 12_900.0, 104.0),
 ];
-
-/// Pass names of the surface tracking column (sph-wavelet's passes).
-const SURFACE_TRACKING: [&str; 2] = ["surface detection", "distance field"];
-/// Pass name of the split-merge column.
-const SPLIT_MERGE: &str = "split/merge";
 
 /// One measured size at one thread count.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,9 +83,9 @@ pub fn measure(n: usize, threads: usize, warmup: usize, steps: usize) -> Result<
             threads,
             normal_ms: 1e3 * normal,
             adaptive_ms: 1e3 * adaptive_s,
-            surface_ms: pass_ms(&adaptive, &SURFACE_TRACKING, steps),
-            wavelet_ms: pass_ms(&adaptive, &["wavelet energy"], steps),
-            split_merge_ms: pass_ms(&adaptive, &[SPLIT_MERGE], steps),
+            surface_ms: pass_ms(&adaptive, &SURFACE_TRACKING_PASSES, steps),
+            wavelet_ms: pass_ms(&adaptive, &[WAVELET_PASS], steps),
+            split_merge_ms: pass_ms(&adaptive, &[SPLIT_MERGE_PASS], steps),
         })
     })
 }
@@ -142,4 +139,19 @@ pub fn markdown(rows: &[Timing]) -> String {
         }
     }
     out
+}
+
+/// The fastest of repeated measurements of one size and thread count, column by column
+/// (the minimum is the measurement least disturbed by other load on the machine).
+pub fn fastest(runs: &[Timing]) -> Option<Timing> {
+    let mut it = runs.iter().copied();
+    let first = it.next()?;
+    Some(it.fold(first, |a, b| Timing {
+        normal_ms: a.normal_ms.min(b.normal_ms),
+        adaptive_ms: a.adaptive_ms.min(b.adaptive_ms),
+        surface_ms: a.surface_ms.min(b.surface_ms),
+        wavelet_ms: a.wavelet_ms.min(b.wavelet_ms),
+        split_merge_ms: a.split_merge_ms.min(b.split_merge_ms),
+        ..a
+    }))
 }
