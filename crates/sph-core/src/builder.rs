@@ -20,7 +20,9 @@ pub struct FluidBlock {
     pub layer: Layer,
     /// Initial velocity (m/s).
     pub velocity: Vec3,
-    /// Material index.
+    /// Material index: 0 without a material table, else an index into
+    /// [`SimParams::materials`]. Its particles have the material's rest density and the mass
+    /// [`SimParams::particle_mass`].
     pub material: u16,
 }
 
@@ -96,6 +98,18 @@ pub enum BuildError {
         /// Index of the solid.
         solid: usize,
         /// Particles inside.
+        count: usize,
+    },
+    /// A fluid block names a material the parameters do not have.
+    #[error(
+        "fluid block {block} has material {material}; allowed: 0 .. {count} (the indices of SimParams::materials, 0 without materials)"
+    )]
+    UnknownMaterial {
+        /// Index of the block.
+        block: usize,
+        /// Its material index.
+        material: u16,
+        /// Number of materials (1 without a material table).
         count: usize,
     },
     /// A solid's walls reach outside the domain.
@@ -250,6 +264,15 @@ impl SimulationBuilder {
                     dmax: d.max.to_array(),
                 });
             }
+            if b.material as usize >= self.params.material_count() {
+                return Err(BuildError::UnknownMaterial {
+                    block: bi,
+                    material: b.material,
+                    count: self.params.material_count(),
+                });
+            }
+            let mass = self.params.particle_mass(b.material, b.layer);
+            let rest_density = self.params.material_fluid(b.material).rest_density;
             let s = layers.spacing[b.layer.index()];
             let pts = Self::lattice(b.min, b.max, s);
             for (si, solid) in self.solids.iter().enumerate() {
@@ -279,10 +302,10 @@ impl SimulationBuilder {
                 particles.push(NewParticle {
                     x,
                     v: b.velocity,
-                    mass: layers.mass[b.layer.index()],
+                    mass,
                     layer: b.layer,
                     material: b.material,
-                    density: self.params.fluid.rest_density,
+                    density: rest_density,
                 });
             }
         }

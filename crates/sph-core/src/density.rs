@@ -1,20 +1,25 @@
 //! Density by summation (eq 4) with the two-scale symmetrised kernel
 //! `W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2`, plus the Akinci boundary term, and the pressure
-//! from Tait's equation (eq 13).
+//! from Tait's equation (eq 13). In a multi-fluid scene the sum is the rest-volume number
+//! density of [`crate::multifluid`] (Solenthaler & Pajarola 2008), through [`Summation`].
 
 use crate::boundary::Boundary;
-use crate::eos::Tait;
 use crate::grid::NeighborLists;
 use crate::kernel::Kernel;
+use crate::math::Real;
+use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
-/// Computes `density` and `pressure` of every particle.
+/// Computes `density` and `pressure` of every particle; `theta` is scratch for the rest
+/// volumes of a multi-fluid scene.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn density_and_pressure<K: Kernel>(
     k: &[K; 2],
     params: &SimParams,
-    eos: &Tait,
+    table: &MaterialTable,
+    theta: &mut Vec<Real>,
     nb: &NeighborLists,
     boundary: &Boundary,
     bnb: &NeighborLists,
@@ -24,24 +29,29 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     // test; the arithmetic (and so every bit of the result) is the general form's.
     let single = p.count_per_layer().contains(&0);
     match (params.domain.is_periodic(), single) {
-        (false, true) => pass::<K, false, true>(k, params, eos, nb, boundary, bnb, p),
-        (false, false) => pass::<K, false, false>(k, params, eos, nb, boundary, bnb, p),
-        (true, true) => pass::<K, true, true>(k, params, eos, nb, boundary, bnb, p),
-        (true, false) => pass::<K, true, false>(k, params, eos, nb, boundary, bnb, p),
+        (false, true) => pass::<K, false, true>(k, params, table, theta, nb, boundary, bnb, p),
+        (false, false) => pass::<K, false, false>(k, params, table, theta, nb, boundary, bnb, p),
+        (true, true) => pass::<K, true, true>(k, params, table, theta, nb, boundary, bnb, p),
+        (true, false) => pass::<K, true, false>(k, params, table, theta, nb, boundary, bnb, p),
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     k: &[K; 2],
     params: &SimParams,
-    eos: &Tait,
+    table: &MaterialTable,
+    theta: &mut Vec<Real>,
     nb: &NeighborLists,
     boundary: &Boundary,
     bnb: &NeighborLists,
     p: &mut Particles,
 ) {
-    let (domain, rest_density) = (&params.domain, params.fluid.rest_density);
-    let (x, mass, layer) = (&p.x, &p.mass, &p.layer);
+    let domain = &params.domain;
+    let (x, layer, material) = (&p.x, &p.layer, &p.material);
+    // Eq 4 weighs by mass; the multi-fluid form by rest volume (`crate::multifluid`).
+    let s = Summation::new(table, &p.mass, material, theta);
+    let mass = s.weight;
     p.density
         .par_iter_mut()
         .zip(p.pressure.par_iter_mut())
@@ -87,7 +97,9 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 }
                 wall += boundary.volume[b] * ki.w(d2.sqrt());
             }
-            *rho = sum + rest_density * wall;
-            *pr = eos.pressure(*rho);
+            // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.
+            let m = if table.multi { material[i] as usize } else { 0 };
+            *rho = s.sum_scale[m] * sum + s.wall_scale[m] * wall;
+            *pr = table.eos[m].pressure(*rho);
         });
 }

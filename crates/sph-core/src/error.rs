@@ -39,6 +39,21 @@ pub enum StepError {
         /// Simulated time (s).
         time: Real,
     },
+    /// A particle carries a material index the parameters do not have (an edit through
+    /// [`crate::Simulation::particles_mut`]; the builder checks its blocks).
+    #[error(
+        "particle {id} has material {material}, but the scene has {count} materials (indices 0 .. {count}) in step {step}"
+    )]
+    UnknownMaterial {
+        /// The first such particle in store order.
+        id: ParticleId,
+        /// Its material index.
+        material: u16,
+        /// Number of materials.
+        count: usize,
+        /// Step number.
+        step: u64,
+    },
     /// A particle was compressed beyond the weakly compressible model's range: a violent
     /// impact at too low a speed of sound, or a blow-up.
     #[error(
@@ -84,7 +99,8 @@ impl StepError {
             StepError::NonFinite { step, .. }
             | StepError::CflViolation { step, .. }
             | StepError::Overcompressed { step, .. }
-            | StepError::SupersonicParticle { step, .. } => step,
+            | StepError::SupersonicParticle { step, .. }
+            | StepError::UnknownMaterial { step, .. } => step,
         }
     }
 }

@@ -54,7 +54,9 @@ pub mod error;
 pub(crate) mod force;
 pub mod grid;
 pub mod kernel;
+pub mod material;
 pub mod math;
+pub mod multifluid;
 pub mod params;
 pub mod particles;
 pub mod pass;
@@ -71,6 +73,7 @@ pub use domain::Domain;
 pub use error::StepError;
 pub use force::surface_tension::{self, SurfaceTensionConfig, SurfaceTensionModel};
 pub use kernel::{Kernel, KernelKind};
+pub use material::Material;
 pub use math::{Real, Vec3};
 pub use params::{
     BoundaryModel, FluidParams, LayerParams, NegativePressure, ParamError, SimParams, TimeStepping,

@@ -2,6 +2,7 @@
 
 use crate::domain::Domain;
 use crate::kernel::KernelKind;
+use crate::material::Material;
 use crate::math::{Real, Vec3};
 use crate::particles::Layer;
 
@@ -99,8 +100,15 @@ pub struct SimParams {
     pub domain: Domain,
     /// Smoothing kernel.
     pub kernel: KernelKind,
-    /// Fluid material.
+    /// Fluid material; with [`SimParams::materials`], the reference density `rho_ref` of the
+    /// lattice masses and the `c0`, artificial viscosity and negative-pressure treatment that
+    /// every material shares.
     pub fluid: FluidParams,
+    /// The materials of a multi-fluid scene, indexed by the particles' `material` column
+    /// (issue #8, [`crate::material`]). Empty (the default): one fluid, `fluid`. Two or more:
+    /// the multi-fluid density and pressure of [`crate::multifluid`]. One: the single-fluid
+    /// code path, and the material must match `fluid`.
+    pub materials: Vec<Material>,
     /// Body acceleration (m/s^2).
     pub gravity: Vec3,
     /// Body forces are ramped in smoothly over this time (s, 0 = applied at once), as the
@@ -182,6 +190,7 @@ impl SimParams {
             domain,
             kernel: KernelKind::default(),
             fluid: FluidParams::water(),
+            materials: Vec::new(),
             gravity: Vec3::new(0.0, 0.0, -9.81),
             gravity_ramp: 0.0,
             spacing,
@@ -258,7 +267,97 @@ impl SimParams {
         }
         positive("time.cfl_limit", self.cfl_limit)?;
         positive("max_compression", self.max_compression)?;
+        self.validate_materials()
+    }
+
+    fn validate_materials(&self) -> Result<(), ParamError> {
+        if self.materials.len() > u16::MAX as usize + 1 {
+            return Err(ParamError::new(
+                "materials",
+                self.materials.len(),
+                format!("at most {} materials", u16::MAX as usize + 1),
+            ));
+        }
+        for (k, m) in self.materials.iter().enumerate() {
+            let named = |v: Real| format!("{v} (material {k}, \"{}\")", m.name);
+            if m.name.trim().is_empty() {
+                return Err(ParamError::new(
+                    "material.name",
+                    format!("\"{}\" (material {k})", m.name),
+                    "must not be empty",
+                ));
+            }
+            if let Some(first) = self.materials[..k].iter().position(|o| o.name == m.name) {
+                return Err(ParamError::new(
+                    "material.name",
+                    format!("\"{}\" (material {k})", m.name),
+                    format!("must be unique; material {first} has the same name"),
+                ));
+            }
+            for (field, v, strict) in [
+                ("material.rest_density", m.rest_density, true),
+                ("material.viscosity", m.viscosity, false),
+                ("material.surface_tension", m.surface_tension, false),
+            ] {
+                let ok = v.is_finite() && if strict { v > 0.0 } else { v >= 0.0 };
+                if !ok {
+                    let allowed = if strict { "> 0" } else { ">= 0" };
+                    return Err(ParamError::new(
+                        field,
+                        named(v),
+                        format!("must be a finite number {allowed}"),
+                    ));
+                }
+            }
+        }
+        if let [m] = self.materials.as_slice()
+            && (m.rest_density != self.fluid.rest_density || m.viscosity != self.fluid.viscosity)
+        {
+            return Err(ParamError::new(
+                "material.rest_density",
+                format!(
+                    "{} kg/m^3, viscosity {} Pa s (the only material, \"{}\")",
+                    m.rest_density, m.viscosity, m.name
+                ),
+                format!(
+                    "a one-material scene runs the single-fluid form: must equal fluid.rest_density = {} and fluid.viscosity = {}",
+                    self.fluid.rest_density, self.fluid.viscosity
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// `true` when the scene has two or more materials: density and pressure take the
+    /// multi-fluid form of [`crate::multifluid`].
+    pub fn multi_fluid(&self) -> bool {
+        self.materials.len() > 1
+    }
+
+    /// Number of material indices a particle may carry (1 without a material table).
+    pub fn material_count(&self) -> usize {
+        self.materials.len().max(1)
+    }
+
+    /// The fluid parameters of material `k` (rest density and viscosity its own, the rest
+    /// shared); `fluid` itself without a material table.
+    pub fn material_fluid(&self, k: u16) -> FluidParams {
+        match self.materials.get(k as usize) {
+            Some(m) if self.multi_fluid() => m.fluid(&self.fluid),
+            _ => self.fluid,
+        }
+    }
+
+    /// Nominal mass of a particle of material `k` in `layer`: the layer mass of
+    /// [`SimParams::layers`] scaled by `rho0_k / rho_ref`, so every material fills the same
+    /// lattice volume `V_layer` at its own rest density. Single-fluid: exactly the layer mass.
+    pub fn particle_mass(&self, k: u16, layer: Layer) -> Real {
+        let m = self.layers().mass[layer.index()];
+        if self.multi_fluid() {
+            m * (self.material_fluid(k).rest_density / self.fluid.rest_density)
+        } else {
+            m
+        }
     }
 
     /// Body acceleration at time `t`, with the ramp applied.
@@ -291,10 +390,13 @@ impl SimParams {
         if amax > 0.0 {
             dt = dt.min(0.25 * (min_spacing / amax).sqrt());
         }
-        if self.fluid.viscosity > 0.0 {
-            dt = dt.min(
-                0.125 * min_spacing * min_spacing * self.fluid.rest_density / self.fluid.viscosity,
-            );
+        // The smallest rest density over viscosity among the materials (just `fluid` in a
+        // single-fluid scene).
+        for k in 0..self.material_count() {
+            let f = self.material_fluid(k as u16);
+            if f.viscosity > 0.0 {
+                dt = dt.min(0.125 * min_spacing * min_spacing * f.rest_density / f.viscosity);
+            }
         }
         dt
     }

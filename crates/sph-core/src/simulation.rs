@@ -3,12 +3,12 @@
 
 use crate::boundary::Boundary;
 use crate::density::density_and_pressure;
-use crate::eos::Tait;
 use crate::error::StepError;
 use crate::force::{internal_forces, max_acceleration};
 use crate::grid::{NeighborGrid, NeighborLists};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
+use crate::multifluid::MaterialTable;
 use crate::params::{BoundaryModel, LayerParams, NegativePressure, SimParams, TimeStepping};
 use crate::particles::{Layer, ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
@@ -69,6 +69,10 @@ pub struct Simulation {
     wall_to_fluid: NeighborLists,
     /// Scratch of the force pass: `p / rho^2` per particle.
     p_over_rho2: Vec<Real>,
+    /// Per-material constants (one entry for a single-fluid scene).
+    materials: MaterialTable,
+    /// Scratch of the multi-fluid density: rest volumes `m / rho0_k`.
+    rest_volume: Vec<Real>,
     /// Verlet skin (m), 0 = lists rebuilt every step ([`Simulation::set_neighbor_skin`]).
     skin: Real,
     /// With a skin: lists of radius `support + skin`, fluid and wall.
@@ -93,6 +97,7 @@ impl Simulation {
         boundary: Boundary,
     ) -> Result<Self, crate::BuildError> {
         let layers = params.layers();
+        let materials = MaterialTable::new(&params);
         let grid = NeighborGrid::new(params.domain, layers.max_support())?;
         let mut boundary_grid = grid.clone();
         boundary_grid.update(&boundary.x);
@@ -107,6 +112,8 @@ impl Simulation {
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
             p_over_rho2: Vec::new(),
+            materials,
+            rest_volume: Vec::new(),
             skin: 0.0,
             verlet: None,
             verlet_x: Vec::new(),
@@ -349,6 +356,29 @@ impl Simulation {
         }
     }
 
+    /// Every particle's density against `rho0 (1 + max_compression)` of its own material.
+    fn check_compression(&self) -> Result<(), StepError> {
+        let rest = &self.materials.rest_density;
+        let rho_max: Vec<Real> = (rest.iter())
+            .map(|r| r * (1.0 + self.params.max_compression))
+            .collect();
+        let density = &self.particles.density;
+        let of = material_index(self.materials.multi, &self.particles.material);
+        match (0..density.len())
+            .into_par_iter()
+            .position_first(|i| density[i] > rho_max[of(i)])
+        {
+            None => Ok(()),
+            Some(i) => Err(StepError::Overcompressed {
+                id: self.particles.id[i],
+                compression: density[i] / rest[of(i)] - 1.0,
+                limit: self.params.max_compression,
+                step: self.step + 1,
+                time: self.time,
+            }),
+        }
+    }
+
     /// Whether the Verlet lists must be rebuilt: none yet, other particles, or some particle
     /// moved `skin / 2` or more (less a margin for round-off) since they were built.
     fn verlet_stale(&self) -> bool {
@@ -448,13 +478,12 @@ impl Simulation {
     /// Density and pressure (eqs 4, 13), and the Adami wall pressure where configured.
     fn density_pass(&mut self) {
         let t = Instant::now();
-        let eos = Tait::new(&self.params.fluid);
         let layers = self.layers;
         let kernel = self.params.kernel;
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
-            density_and_pressure(&k, &self.params, &eos, nb, &self.boundary, bnb, &mut self.particles);
+            density_and_pressure(&k, &self.params, &self.materials, &mut self.rest_volume, nb, &self.boundary, bnb, &mut self.particles);
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
         if self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty() {
@@ -476,7 +505,7 @@ impl Simulation {
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
-            internal_forces(&k, &self.params, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
+            internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
     }
@@ -541,6 +570,18 @@ impl Simulation {
     /// out as a valid frame. Stepping again repeats the error.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
         let dt = self.next_dt()?;
+        if self.materials.multi {
+            let count = self.materials.rest_density.len();
+            let m = &self.particles.material;
+            if let Some(i) = m.par_iter().position_first(|&k| k as usize >= count) {
+                return Err(StepError::UnknownMaterial {
+                    id: self.particles.id[i],
+                    material: m[i],
+                    count,
+                    step: self.step + 1,
+                });
+            }
+        }
         self.neighbor_search();
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
@@ -559,21 +600,7 @@ impl Simulation {
                 time: self.time,
             });
         }
-        let rho_max = self.params.fluid.rest_density * (1.0 + self.params.max_compression);
-        if let Some(i) = self
-            .particles
-            .density
-            .par_iter()
-            .position_first(|r| *r > rho_max)
-        {
-            return Err(StepError::Overcompressed {
-                id: self.particles.id[i],
-                compression: self.particles.density[i] / self.params.fluid.rest_density - 1.0,
-                limit: self.params.max_compression,
-                step: self.step + 1,
-                time: self.time,
-            });
-        }
+        self.check_compression()?;
 
         // Forces (eqs 14, 15, gravity), then the configured extra forces.
         self.force_pass();
@@ -641,15 +668,17 @@ impl Simulation {
 
         self.time += dt;
         self.step += 1;
-        let rho0 = self.params.fluid.rest_density;
         let n = self.particles.len();
         let rho = &self.particles.density;
+        let of = material_index(self.materials.multi, &self.particles.material);
+        let rest = &self.materials.rest_density;
+        let rho0 = |i: usize| rest[of(i)];
         let mean_density_error = if n == 0 {
             0.0
         } else {
-            reduce::sum(rho, |r| (r / rho0 - 1.0).abs()) / n as Real
+            reduce::sum_idx(n, |i| (rho[i] / rho0(i) - 1.0).abs()) / n as Real
         };
-        let max_compression = reduce::max_idx(n, |i| rho[i] / rho0 - 1.0);
+        let max_compression = reduce::max_idx(n, |i| rho[i] / rho0(i) - 1.0);
         Ok(StepReport {
             step: self.step,
             time: self.time,
@@ -671,6 +700,11 @@ impl Simulation {
         }
         Ok(last)
     }
+}
+
+/// Index into the material table of particle `i`: its material, or 0 in a single-fluid scene.
+fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sync + '_ {
+    move |i| if multi { material[i] as usize } else { 0 }
 }
 
 /// Radius class of particle `i` from the layer column.

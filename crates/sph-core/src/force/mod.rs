@@ -1,5 +1,6 @@
 //! Internal forces: pressure (eq 14), viscosity (eq 15), artificial viscosity and gravity, in
-//! one pass over the neighbour lists. The pair terms live in their own modules.
+//! one pass over the neighbour lists. The pair terms live in their own modules. A multi-fluid
+//! scene takes the pressure and viscosity of [`crate::multifluid`] (`MULTI`).
 
 mod pressure;
 pub mod surface_tension;
@@ -10,18 +11,20 @@ use crate::domain::Domain;
 use crate::grid::NeighborLists;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
+use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
 use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
 ///
-/// `p_over_rho2` is scratch space for `p_i / rho_i^2`, computed once per particle instead of
-/// once per pair (the same division, so the same bits).
+/// `p_over_rho2` is scratch space for `p_i / rho_i^2` (multi-fluid: `p_i V_i^2`), computed
+/// once per particle instead of once per pair (the same division, so the same bits).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn internal_forces<K: Kernel>(
     k: &[K; 2],
     params: &SimParams,
+    table: &MaterialTable,
     gravity: Vec3,
     nb: &NeighborLists,
     boundary: &Boundary,
@@ -29,52 +32,81 @@ pub(crate) fn internal_forces<K: Kernel>(
     p: &mut Particles,
     p_over_rho2: &mut Vec<Real>,
 ) {
-    p_over_rho2.clear();
-    p_over_rho2.par_extend(
-        p.pressure
-            .par_iter()
-            .zip(p.density.par_iter())
-            .map(|(&pr, &rho)| pr / (rho * rho)),
-    );
+    pressure_factor(table, p, p_over_rho2);
     let q: &[Real] = p_over_rho2;
-    // Static dispatch on periodicity and on "one layer only" (see `density`).
-    let single = p.count_per_layer().contains(&0);
-    match (params.domain.is_periodic(), single) {
-        (false, true) => pass::<K, false, true>(k, params, gravity, nb, boundary, bnb, p, q),
-        (false, false) => pass::<K, false, false>(k, params, gravity, nb, boundary, bnb, p, q),
-        (true, true) => pass::<K, true, true>(k, params, gravity, nb, boundary, bnb, p, q),
-        (true, false) => pass::<K, true, false>(k, params, gravity, nb, boundary, bnb, p, q),
+    let f = Forces {
+        k,
+        params,
+        table,
+        gravity,
+        nb,
+        boundary,
+        bnb,
+    };
+    if table.multi {
+        f.dispatch::<true>(p, q);
+    } else {
+        f.dispatch::<false>(p, q);
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
-    k: &[K; 2],
-    params: &SimParams,
+/// The inputs of the force pass.
+struct Forces<'a, K> {
+    k: &'a [K; 2],
+    params: &'a SimParams,
+    table: &'a MaterialTable,
     gravity: Vec3,
-    nb: &NeighborLists,
-    boundary: &Boundary,
-    bnb: &NeighborLists,
+    nb: &'a NeighborLists,
+    boundary: &'a Boundary,
+    bnb: &'a NeighborLists,
+}
+
+impl<K: Kernel> Forces<'_, K> {
+    /// Static dispatch on periodicity and on "one layer only" (see `density`).
+    fn dispatch<const MULTI: bool>(&self, p: &mut Particles, q: &[Real]) {
+        let single = p.count_per_layer().contains(&0);
+        match (self.params.domain.is_periodic(), single) {
+            (false, true) => pass::<K, false, true, MULTI>(self, p, q),
+            (false, false) => pass::<K, false, false, MULTI>(self, p, q),
+            (true, true) => pass::<K, true, true, MULTI>(self, p, q),
+            (true, false) => pass::<K, true, false, MULTI>(self, p, q),
+        }
+    }
+}
+
+fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
+    f: &Forces<'_, K>,
     p: &mut Particles,
     q: &[Real],
 ) {
+    let (k, params, table, gravity) = (f.k, f.params, f.table, f.gravity);
+    let (nb, boundary, bnb) = (f.nb, f.boundary, f.bnb);
     let domain: &Domain = &params.domain;
     let paper = params.form == TwoScaleForm::Paper;
     let adami = params.boundary_model == BoundaryModel::Adami2012;
     let inv_rho0_2 = 1.0 / (params.fluid.rest_density * params.fluid.rest_density);
     let f = &params.fluid;
-    let (mu, alpha, c0, rho0, g) = (
+    let (mut mu, alpha, c0, rho0, g) = (
         f.viscosity,
         f.artificial_viscosity,
         f.speed_of_sound,
         f.rest_density,
         gravity,
     );
+    if MULTI {
+        // Only a switch here: the pair viscosity is per material pair.
+        mu = if table.any_viscous() { 1.0 } else { 0.0 };
+    }
     let (x, v, mass, rho, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.layer);
+    let (material, pressure) = (&p.material, &p.pressure);
     p.a.par_iter_mut().enumerate().for_each(|(i, a)| {
         let ki = &k[layer[i].index()];
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
         let pi = q[i];
+        // Multi-fluid: `1/m_i` of `-(1/m_i) (p_i V_i^2 + p_j V_j^2) gradW`, and the particle's
+        // own rest density for the walls.
+        let inv_mi = if MULTI { 1.0 / mi } else { 0.0 };
+        let rho0_i = if MULTI { table.rho0(material, i) } else { rho0 };
         let hi = ki.support();
         let hi2 = hi * hi;
         let mut acc_p = Vec3::ZERO;
@@ -104,7 +136,13 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             // One layer: `0.5 (d + d)` is `d` exactly (doubling and halving are exact).
             let dw = if SINGLE { dwi } else { 0.5 * (dwi + dwj) };
             let grad = xij * (dw / r);
-            let m_pair = if paper { 0.5 * (mi + mass[j]) } else { mass[j] };
+            let m_pair = if MULTI {
+                inv_mi
+            } else if paper {
+                0.5 * (mi + mass[j])
+            } else {
+                mass[j]
+            };
             let pj = q[j];
             acc_p += pressure::pair(m_pair, pi, pj, grad);
             if alpha > 0.0 {
@@ -130,6 +168,11 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 let li = ki.lap(r);
                 let lj = if SINGLE { li } else { kj.lap(r) };
                 let lap = if SINGLE { li } else { 0.5 * (li + lj) };
+                let vol = if MULTI {
+                    vol * table.pair_viscosity(material[i], material[j])
+                } else {
+                    vol
+                };
                 lap_v += viscosity::laplacian_pair(vol, v[j] - vi, lap);
             }
         }
@@ -145,17 +188,22 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 continue;
             }
             let grad = ki.grad(xib, r);
-            let psi = rho0 * boundary.volume[b];
+            let psi = rho0_i * boundary.volume[b];
             // Adami: eq 14 with the extrapolated wall pressure (wall density rho0).
             // Akinci eq 10: `-Psi_b p_i/rho_i^2 gradW`, the gradient of the internal energy with
             // the wall term in the density. (Pressure mirroring, `p_b = p_i` in eq 14, is
             // neither: it grew round-off into a blow-up in a closed box, measured.)
-            let pb = if adami {
-                boundary.pressure[b] * inv_rho0_2
-            } else {
-                0.0
+            let pb = match (adami, MULTI) {
+                (true, false) => boundary.pressure[b] * inv_rho0_2,
+                (true, true) => boundary.pressure[b] / (rho0_i * rho0_i),
+                (false, _) => 0.0,
             };
-            acc_p += pressure::pair(psi, pi, pb, grad);
+            let pi_wall = if MULTI {
+                pressure[i] / (rho_i * rho_i)
+            } else {
+                pi
+            };
+            acc_p += pressure::pair(psi, pi_wall, pb, grad);
             if alpha > 0.0 {
                 acc_p +=
                     viscosity::monaghan_pair(alpha, c0, 0.5 * hi, psi, rho_i, vi, xib, r, grad);

@@ -181,12 +181,18 @@ pub fn split(
 /// Merges a group of particles into one Large particle (§4.4): `m = sum m_j`, mass-weighted
 /// velocity (so momentum is exact), position by `weighting`, density `sum m_j / sum V_j`.
 /// Positions are averaged through minimum-image separations from the first member, so a
-/// group that straddles a periodic face merges correctly. The material is the first member's.
+/// group that straddles a periodic face merges correctly. Particles of different materials
+/// never merge (the refinement decision groups by material), so the merged particle has the
+/// members' common material.
 ///
 /// # Panics
-/// If `members` is empty.
+/// If `members` is empty, or (debug builds) if they are of different materials.
 pub fn merge(domain: &Domain, members: &[Member], weighting: MergeWeighting) -> NewParticle {
     let first = members.first().expect("a merge group is never empty");
+    debug_assert!(
+        members.iter().all(|m| m.material == first.material),
+        "a merge group mixes materials"
+    );
     let mass: Real = members.iter().map(|m| m.mass).sum();
     let volume: Real = members.iter().map(Member::volume).sum();
     let momentum: Vec3 = members.iter().map(|m| m.v * m.mass).sum();
