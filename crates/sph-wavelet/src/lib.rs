@@ -17,4 +17,4 @@ pub mod criterion;
 pub mod refine;
 pub mod scenes;
 
-pub use refine::{AdaptivityConfig, EnergyThreshold, install};
+pub use refine::{AdaptivityConfig, EnergyThreshold, InterfaceThresholds, install};

@@ -6,11 +6,18 @@
 //! | 1 surface particles | [`SurfacePass`] "surface detection" | before density | `surface` |
 //! | 2 distance field | [`DistanceFieldPass`] "distance field" | before density | `surface_distance` |
 //! | 3 wavelet energy | [`WaveletEnergyPass`] "wavelet energy" | before density | `wavelet_energy` |
+//! | 3 (issue #8) material interface | [`MaterialInterfacePass`] "material interface" | before density | `material_interface` |
 //! | 6 split and merge | [`SplitMergePass`] "split/merge" | after velocity | `refine_birth` |
 //!
 //! Lines 4, 5 and 8 are the solver's own; line 7 (air resistance) is a later pass of the
-//! surface-tension model. [`install`] builds and adds the four passes; a scene without an
-//! `[adaptivity]` table builds none of them.
+//! surface-tension model. [`install`] builds and adds the four passes (five with
+//! [`AdaptivityConfig::interface`]); a scene without an `[adaptivity]` table builds none of
+//! them.
+//!
+//! **Material interfaces** (issue #8, [`crate::criterion::interface`]): with
+//! [`AdaptivityConfig::interface`] set, a Large particle also splits when the wavelet transform
+//! of the material indicator `chi` exceeds `split`, and a Small one merges only when
+//! `chi <= merge`; the velocity's wavelet energy alone does not see two fluids at rest.
 //!
 //! **Decision (§4.3)** with hysteresis: a Large particle splits when `e^ > energy_split` or
 //! `d < dist_split`; a Small particle may merge when `e^ < energy_merge` and `d > dist_merge`.
@@ -32,13 +39,15 @@
 //!
 //! **Merge groups** are formed greedily in store order (which is deterministic: the Morton
 //! order of the step): an unclaimed mergeable Small particle takes its `n - 1` nearest
-//! unclaimed mergeable Small neighbours within `h_S` (ties broken by id); a particle that
+//! unclaimed mergeable Small neighbours of its own material within `h_S` (ties broken by id;
+//! particles of different materials never merge); a particle that
 //! cannot complete a group of `n` stays Small, so every Large particle has the nominal mass.
 //! The loop is sequential over the candidates only, and nothing in it depends on threads.
 
 use crate::criterion::{
-    DISTANCE_COLUMN, ENERGY_COLUMN, Neighborhood, SURFACE_COLUMN, SurfaceDetector, WaveletForm,
-    detect_surface, distance_field, lists_for, wavelet_energy,
+    DISTANCE_COLUMN, ENERGY_COLUMN, INTERFACE_COLUMN, Neighborhood, SURFACE_COLUMN,
+    SurfaceDetector, WaveletForm, detect_surface, distance_field, lists_for, material_interface,
+    wavelet_energy,
 };
 use rayon::prelude::*;
 use sph_core::refine::{Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id};
@@ -129,6 +138,28 @@ pub struct AdaptivityConfig {
     pub merge_whole_neighborhood: bool,
     /// Seed of the child placement (default 0).
     pub seed: u64,
+    /// Refinement at material interfaces (default `None`: off).
+    pub interface: Option<InterfaceThresholds>,
+}
+
+/// Thresholds of the material-interface criterion `chi`
+/// ([`crate::criterion::material_interface`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfaceThresholds {
+    /// A Large particle splits when `chi > split` (in [0, 1), default 0: any particle of
+    /// another material within `h_S`).
+    pub split: Real,
+    /// A Small particle merges only when `chi <= merge` (in [0, split], default 0).
+    pub merge: Real,
+}
+
+impl Default for InterfaceThresholds {
+    fn default() -> Self {
+        Self {
+            split: 0.0,
+            merge: 0.0,
+        }
+    }
 }
 
 impl Default for AdaptivityConfig {
@@ -153,6 +184,7 @@ impl Default for AdaptivityConfig {
             blend_steps: 20,
             merge_whole_neighborhood: true,
             seed: 0,
+            interface: None,
         }
     }
 }
@@ -254,6 +286,22 @@ impl AdaptivityConfig {
         if self.interval == 0 {
             return Err(err("adaptivity.interval", self.interval, "must be >= 1"));
         }
+        if let Some(t) = self.interface {
+            if !(0.0..1.0).contains(&t.split) {
+                return Err(err(
+                    "adaptivity.interface_split",
+                    t.split,
+                    "must be in [0, 1)",
+                ));
+            }
+            if !(t.merge >= 0.0 && t.merge <= t.split) {
+                return Err(err(
+                    "adaptivity.interface_merge",
+                    t.merge,
+                    format!("must be in [0, interface_split = {}] (hysteresis)", t.split),
+                ));
+            }
+        }
         if self.blend_steps == 0 {
             return Err(err(
                 "adaptivity.blend_steps",
@@ -283,27 +331,34 @@ pub fn install(sim: &mut Simulation, config: AdaptivityConfig) -> Result<(), Con
     p.register_column(DISTANCE_COLUMN, 0.0);
     p.register_column(ENERGY_COLUMN, 0.0);
     p.register_column(BIRTH_COLUMN, NEVER);
+    if config.interface.is_some() {
+        p.register_column(INTERFACE_COLUMN, 0.0);
+    }
     for pass in passes(config) {
         sim.add_pass(pass);
     }
     Ok(())
 }
 
-/// The four passes, in pipeline order.
+/// The four passes (five with the interface criterion), in pipeline order.
 pub fn passes(config: AdaptivityConfig) -> Vec<Box<dyn Pass>> {
-    vec![
+    let mut v: Vec<Box<dyn Pass>> = vec![
         Box::new(SurfacePass { config }),
         Box::new(DistanceFieldPass {
             config,
             last: Default::default(),
         }),
         Box::new(WaveletEnergyPass { config }),
-        Box::new(SplitMergePass {
-            config,
-            last: Default::default(),
-            blends: Vec::new(),
-        }),
-    ]
+    ];
+    if config.interface.is_some() {
+        v.push(Box::new(MaterialInterfacePass { config }));
+    }
+    v.push(Box::new(SplitMergePass {
+        config,
+        last: Default::default(),
+        blends: Vec::new(),
+    }));
+    v
 }
 
 /// Algorithm 2 line 1: writes the `surface` column.
@@ -407,6 +462,35 @@ impl Pass for WaveletEnergyPass {
     }
 }
 
+/// Issue #8: writes the `material_interface` column ([`crate::criterion::material_interface`]).
+pub struct MaterialInterfacePass {
+    config: AdaptivityConfig,
+}
+
+impl Pass for MaterialInterfacePass {
+    fn name(&self) -> &'static str {
+        "material interface"
+    }
+    fn stage(&self) -> Stage {
+        Stage::BeforeDensity
+    }
+    fn should_run(&self, step: u64) -> bool {
+        self.config.runs(step)
+    }
+    fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
+        let mut chi = vec![0.0; p.len()];
+        {
+            let mut scratch = None;
+            let lists = lists_for(ctx, p, &mut scratch);
+            let nb = Neighborhood::of_step(ctx, p, lists);
+            material_interface(&nb, &p.material, &mut chi);
+        }
+        let c = p.register_column(INTERFACE_COLUMN, 0.0);
+        p.column_mut(c).copy_from_slice(&chi);
+        Ok(PassOutcome::default())
+    }
+}
+
 /// What the split/merge pass decided in its last run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Decision {
@@ -479,14 +563,29 @@ pub fn decide(
     let es = config.energy_split.resolve(&sorted);
     let em = config.energy_merge.resolve(&sorted).min(es);
     let old = |i: usize| !busy[i] && step as Real - birth[i] >= config.min_age as Real;
+    // Issue #8: the material interface, when configured (else it never splits nor blocks).
+    let chi = config.interface.map(|t| {
+        (
+            t,
+            p.column(p.find_column(INTERFACE_COLUMN).expect("installed")),
+        )
+    });
+    let interface_split = |i: usize| chi.is_some_and(|(t, c)| c[i] > t.split);
+    let interface_calm = |i: usize| chi.is_none_or(|(t, c)| c[i] <= t.merge);
     let splits: Vec<usize> = (0..p.len())
         .filter(|&i| {
-            p.layer[i] == Layer::Large && old(i) && (energy[i] > es || dist[i] < config.dist_split)
+            p.layer[i] == Layer::Large
+                && old(i)
+                && (energy[i] > es || dist[i] < config.dist_split || interface_split(i))
         })
         .collect();
     let mergeable: Vec<bool> = (0..p.len())
         .map(|i| {
-            p.layer[i] == Layer::Small && old(i) && energy[i] < em && dist[i] > config.dist_merge
+            p.layer[i] == Layer::Small
+                && old(i)
+                && energy[i] < em
+                && dist[i] > config.dist_merge
+                && interface_calm(i)
         })
         .collect();
     // Whole neighbourhood (within h_L): a Small particle merges only where every Small
@@ -523,7 +622,10 @@ pub fn decide(
         partners.extend(nb.lists.of(i).iter().filter_map(|&j| {
             let j = j as usize;
             let r2 = nb.domain.separation(nb.x[i], nb.x[j]).length_squared();
-            (mergeable[j] && !claimed[j] && r2 < h_small * h_small).then_some((r2, p.id[j].0, j))
+            // Particles of different materials never merge (issue #8).
+            let same = p.material[j] == p.material[i];
+            (same && mergeable[j] && !claimed[j] && r2 < h_small * h_small)
+                .then_some((r2, p.id[j].0, j))
         }));
         if partners.len() + 1 < split_count {
             continue;

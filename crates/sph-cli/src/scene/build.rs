@@ -35,7 +35,7 @@ impl Scene {
                 max,
                 layer: r.layer,
                 velocity: r.velocity,
-                material: 0,
+                material: r.material,
             });
         }
         for s in &self.solids {

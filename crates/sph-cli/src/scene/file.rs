@@ -23,6 +23,10 @@ pub struct SceneFile {
     pub seed: Option<u64>,
     /// `[domain]`.
     pub domain: DomainFile,
+    /// `[[material]]`: the fluids of a multi-fluid scene (issue #8). Absent: one fluid, set
+    /// by `[fluid]`.
+    #[serde(default, rename = "material")]
+    pub materials: Vec<MaterialFile>,
     /// `[fluid]` with its `[[fluid.box]]` and `[[fluid.sphere]]` shapes.
     pub fluid: FluidFile,
     /// `[solid]` with its `[[solid.tank]]` and `[[solid.box]]` solids.
@@ -38,6 +42,23 @@ pub struct SceneFile {
     /// `[output]`.
     #[serde(default)]
     pub output: OutputFile,
+}
+
+/// `[[material]]`: one fluid of a multi-fluid scene ([`sph_core::Material`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    /// Name, as `material = "..."` of the fluid shapes refers to it. Required.
+    pub name: String,
+    /// Rest density (kg/m^3). Required.
+    pub rest_density: f64,
+    /// Dynamic viscosity (Pa s, default 0).
+    pub viscosity: Option<f64>,
+    /// Surface tension coefficient (N/m, default: `[surface_tension] sigma`, or 0 without
+    /// that table).
+    pub surface_tension: Option<f64>,
+    /// Display colour `"#rrggbb"` (default: a fixed palette by index).
+    pub colour: Option<String>,
 }
 
 /// `[domain]`: the simulation box.
@@ -106,9 +127,9 @@ pub struct FluidFile {
     pub kernel: Option<KernelName>,
     /// Support radius over spacing (default 2).
     pub support_factor: Option<f64>,
-    /// Rest density (kg/m^3, default 1000).
+    /// Rest density (kg/m^3, default 1000). Set per `[[material]]` in a scene with materials.
     pub rest_density: Option<f64>,
-    /// Dynamic viscosity (Pa s, default 0).
+    /// Dynamic viscosity (Pa s, default 0). Set per `[[material]]` in a scene with materials.
     pub viscosity: Option<f64>,
     /// Monaghan artificial viscosity alpha (default 0.02).
     pub artificial_viscosity: Option<f64>,
@@ -145,6 +166,8 @@ pub struct FluidBoxFile {
     /// Layer of its particles (default `large`).
     #[serde(default)]
     pub layer: LayerName,
+    /// Name of its `[[material]]` (required when the scene has more than one).
+    pub material: Option<String>,
     /// An initial Taylor–Green vortex added to `velocity`.
     pub taylor_green: Option<TaylorGreenFile>,
 }
@@ -173,6 +196,8 @@ pub struct FluidSphereFile {
     /// Layer of its particles (default `large`).
     #[serde(default)]
     pub layer: LayerName,
+    /// Name of its `[[material]]` (required when the scene has more than one).
+    pub material: Option<String>,
 }
 
 /// `[solid]`: boundaries sampled with boundary particles.
@@ -341,6 +366,13 @@ pub struct AdaptivityFile {
     pub merge_whole_neighborhood: Option<bool>,
     /// Children per split (default 3).
     pub split_count: Option<u32>,
+    /// Refine at material interfaces: the wavelet transform of the material indicator
+    /// (default false; [`sph_wavelet::criterion::interface`]).
+    pub interface: Option<bool>,
+    /// With `interface`: split when the indicator `chi` exceeds this (default 0).
+    pub interface_split: Option<f64>,
+    /// With `interface`: merge only when `chi` is at most this (default 0).
+    pub interface_merge: Option<f64>,
 }
 
 /// Surface-tension force models ([`sph_core::SurfaceTensionModel`]).
@@ -394,6 +426,8 @@ pub enum FieldName {
     SurfaceDistance,
     /// Surface flag (1 on the surface) of the adaptivity pass's detector (eq 12).
     Surface,
+    /// Material-interface indicator `chi`, from the adaptivity pass with `interface = true`.
+    MaterialInterface,
     /// Surface flag (1 where `|grad c| h` is above the threshold) of the colour field.
     ColourSurface,
     /// Colour field `c`, from the surface-tension pass.

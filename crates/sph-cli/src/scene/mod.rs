@@ -118,6 +118,8 @@ pub struct FluidRegion {
     pub taylor_green: Option<TaylorGreen>,
     /// Layer of its particles.
     pub layer: Layer,
+    /// Material index into [`SimParams::materials`] (0 without materials).
+    pub material: u16,
 }
 
 /// One solid of the scene.
@@ -163,7 +165,9 @@ impl Field {
     /// these are also the names of the particle columns the passes register
     /// ([`sph_wavelet::criterion::ENERGY_COLUMN`], [`sph_core::surface_tension::ColourColumns`], ...).
     pub fn columns(self) -> &'static [&'static str] {
-        use sph_wavelet::criterion::{DISTANCE_COLUMN, ENERGY_COLUMN, SURFACE_COLUMN};
+        use sph_wavelet::criterion::{
+            DISTANCE_COLUMN, ENERGY_COLUMN, INTERFACE_COLUMN, SURFACE_COLUMN,
+        };
         match self {
             Field::Speed => &["speed"],
             Field::Velocity => &["vx", "vy", "vz"],
@@ -176,6 +180,7 @@ impl Field {
             Field::WaveletEnergy => &[ENERGY_COLUMN],
             Field::SurfaceDistance => &[DISTANCE_COLUMN],
             Field::Surface => &[SURFACE_COLUMN],
+            Field::MaterialInterface => &[INTERFACE_COLUMN],
             Field::ColourSurface => &["colour_surface"],
             Field::Colour => &["colour"],
             Field::ColourGradient => &["colour_grad_x", "colour_grad_y", "colour_grad_z"],
@@ -196,7 +201,10 @@ impl Field {
     /// Which table's passes compute this field.
     pub fn provider(self) -> Provider {
         match self {
-            Field::WaveletEnergy | Field::SurfaceDistance | Field::Surface => Provider::Adaptivity,
+            Field::WaveletEnergy
+            | Field::SurfaceDistance
+            | Field::Surface
+            | Field::MaterialInterface => Provider::Adaptivity,
             Field::Colour
             | Field::ColourSurface
             | Field::ColourGradient

@@ -12,12 +12,12 @@ use super::{
 };
 use sph_core::refine::MergeWeighting;
 use sph_core::{
-    Domain, KernelKind, Layer, NegativePressure, Real, SimParams, Solid, TimeStepping,
+    Domain, KernelKind, Layer, Material, NegativePressure, Real, SimParams, Solid, TimeStepping,
     TwoScaleForm, Vec3,
 };
 use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
 use sph_wavelet::criterion::{SurfaceDetector, WaveletForm};
-use sph_wavelet::{AdaptivityConfig, EnergyThreshold};
+use sph_wavelet::{AdaptivityConfig, EnergyThreshold, InterfaceThresholds};
 use std::fmt::Display;
 
 /// An allowed interval, printed the way the docs write it.
@@ -251,6 +251,25 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             );
         }
     }
+    let sigma = file
+        .surface_tension
+        .as_ref()
+        .map(|st| st.sigma.unwrap_or(SurfaceTensionConfig::default().sigma));
+    let materials = materials(&mut c, &file.materials, sigma);
+    if !materials.is_empty() {
+        for (key, v) in [
+            ("fluid.rest_density", f.rest_density),
+            ("fluid.viscosity", f.viscosity),
+        ] {
+            if let Some(v) = v {
+                c.fail(
+                    key,
+                    v,
+                    "is set per [[material]] in a scene with materials; remove it from [fluid]",
+                );
+            }
+        }
+    }
     let mut fluid = Vec::new();
     for (i, b) in f.boxes.iter().enumerate() {
         let name = format!("fluid.box[{i}]");
@@ -268,8 +287,10 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
                 Range::POSITIVE,
             ),
         });
+        let material = material_index(&mut c, &name, b.material.as_deref(), &materials);
         fluid.push(FluidRegion {
             name,
+            material,
             shape: FluidShape::Box { min, max },
             velocity,
             taylor_green,
@@ -281,8 +302,10 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         let center = c.vec(&format!("{name}.center"), s.center);
         let radius = c.range(&format!("{name}.radius"), s.radius, Range::POSITIVE);
         let velocity = c.vec(&format!("{name}.velocity"), s.velocity.unwrap_or_default());
+        let material = material_index(&mut c, &name, s.material.as_deref(), &materials);
         fluid.push(FluidRegion {
             name,
+            material,
             shape: FluidShape::Sphere { center, radius },
             velocity,
             taylor_green: None,
@@ -386,6 +409,26 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
                 "is used only by surface = \"offset\"; remove it for surface = \"implicit\"",
             );
         }
+        if !a.interface.unwrap_or(false) {
+            for (key, v) in [
+                ("adaptivity.interface_split", a.interface_split),
+                ("adaptivity.interface_merge", a.interface_merge),
+            ] {
+                if let Some(v) = v {
+                    c.fail(key, v, "is used only with adaptivity.interface = true");
+                }
+            }
+        }
+        if a.interface == Some(true) && file.materials.len() < 2 {
+            c.fail(
+                "adaptivity.interface",
+                true,
+                format!(
+                    "needs at least two [[material]] tables (the scene has {}): a single fluid has no material interface",
+                    file.materials.len()
+                ),
+            );
+        }
         if !(2..=64).contains(&split_count) {
             c.fail(
                 "adaptivity.split_count",
@@ -408,12 +451,17 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
 
     // [output]
     let fields = file.output.fields.clone().unwrap_or_else(|| {
-        vec![
+        let mut v = vec![
             FieldName::Speed,
             FieldName::Density,
             FieldName::Pressure,
             FieldName::Layer,
-        ]
+        ];
+        // Foxglove colours a multi-fluid recording by material.
+        if file.materials.len() > 1 {
+            v.push(FieldName::Material);
+        }
+        v
     });
     for (i, f) in fields.iter().enumerate() {
         if fields[..i].contains(f) {
@@ -491,6 +539,19 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     params.cfl_limit = cfl_limit;
     params.fluid.rest_density = rest_density;
     params.fluid.viscosity = viscosity;
+    // With materials, `fluid` holds the reference material (the densest, the first of equals):
+    // rho_ref of the lattice masses; with one material, that material itself.
+    if let Some(m) = materials.iter().reduce(|a, b| {
+        if b.rest_density > a.rest_density {
+            b
+        } else {
+            a
+        }
+    }) {
+        params.fluid.rest_density = m.rest_density;
+        params.fluid.viscosity = m.viscosity;
+    }
+    params.materials = materials;
     params.fluid.artificial_viscosity = alpha;
     params.fluid.negative_pressure = match f.negative_pressure {
         Some(NegativePressureName::Keep) => NegativePressure::Keep,
@@ -624,6 +685,139 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     })
 }
 
+/// Default display colours of materials without `colour`, by index (repeating).
+const PALETTE: [[u8; 3]; 6] = [
+    [0x1f, 0x77, 0xb4],
+    [0xff, 0x7f, 0x0e],
+    [0x2c, 0xa0, 0x2c],
+    [0xd6, 0x27, 0x28],
+    [0x94, 0x67, 0xbd],
+    [0x8c, 0x56, 0x4b],
+];
+
+/// `[[material]]` tables onto [`Material`]s. `sigma` is `[surface_tension] sigma` when that
+/// table is present: the force has one coefficient, so every material must agree with it.
+fn materials(c: &mut Check, files: &[MaterialFile], sigma: Option<Real>) -> Vec<Material> {
+    let mut out: Vec<Material> = Vec::new();
+    if files.len() > u16::MAX as usize + 1 {
+        c.fail(
+            "material",
+            files.len(),
+            format!("at most {} materials", u16::MAX as usize + 1),
+        );
+        return out;
+    }
+    for (k, m) in files.iter().enumerate() {
+        let key = |f: &str| format!("material[{k}].{f}");
+        if m.name.trim().is_empty() {
+            c.fail(key("name"), format!("\"{}\"", m.name), "must not be empty");
+        } else if let Some(j) = out.iter().position(|o| o.name == m.name) {
+            c.fail(
+                key("name"),
+                format!("\"{}\"", m.name),
+                format!("must be unique; material[{j}] has the same name"),
+            );
+        }
+        let rest_density = c.range(
+            &key("rest_density"),
+            m.rest_density,
+            Range::new(0.0, 1e6, true, false),
+        );
+        let viscosity = c.opt(&key("viscosity"), m.viscosity, 0.0, Range::NON_NEGATIVE);
+        let surface_tension = c.opt(
+            &key("surface_tension"),
+            m.surface_tension,
+            sigma.unwrap_or(0.0),
+            Range::NON_NEGATIVE,
+        );
+        match (sigma, m.surface_tension) {
+            (Some(s), Some(v)) if v != s => c.fail(
+                key("surface_tension"),
+                v,
+                format!(
+                    "must equal [surface_tension] sigma = {s}: the force has one coefficient per scene"
+                ),
+            ),
+            (None, Some(v)) if v > 0.0 => c.fail(
+                key("surface_tension"),
+                v,
+                "needs the [surface_tension] table (no force is built without it); set sigma there",
+            ),
+            _ => {}
+        }
+        let colour = match &m.colour {
+            None => PALETTE[k % PALETTE.len()],
+            Some(text) => parse_colour(text).unwrap_or_else(|| {
+                c.fail(
+                    key("colour"),
+                    format!("\"{text}\""),
+                    "must be \"#rrggbb\" with six hexadecimal digits",
+                );
+                [0, 0, 0]
+            }),
+        };
+        out.push(Material {
+            name: m.name.clone(),
+            rest_density,
+            viscosity,
+            surface_tension,
+            colour,
+        });
+    }
+    out
+}
+
+/// `"#rrggbb"` to sRGB bytes.
+fn parse_colour(text: &str) -> Option<[u8; 3]> {
+    let hex = text.strip_prefix('#')?;
+    if hex.len() != 6 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+    Some([byte(0)?, byte(2)?, byte(4)?])
+}
+
+/// The material index of fluid shape `name` from its `material` key.
+fn material_index(c: &mut Check, name: &str, key: Option<&str>, materials: &[Material]) -> u16 {
+    let names = || {
+        materials
+            .iter()
+            .map(|m| format!("\"{}\"", m.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match key {
+        None if materials.len() <= 1 => 0,
+        None => {
+            c.fail(
+                format!("{name}.material"),
+                "missing",
+                format!("the scene has several materials: name one of {}", names()),
+            );
+            0
+        }
+        Some(k) if materials.is_empty() => {
+            c.fail(
+                format!("{name}.material"),
+                format!("\"{k}\""),
+                "no [[material]] table defines it; add one or remove the key",
+            );
+            0
+        }
+        Some(k) => match materials.iter().position(|m| m.name == k) {
+            Some(i) => i as u16,
+            None => {
+                c.fail(
+                    format!("{name}.material"),
+                    format!("\"{k}\""),
+                    format!("must name a [[material]]: one of {}", names()),
+                );
+                0
+            }
+        },
+    }
+}
+
 /// `[adaptivity]` onto [`AdaptivityConfig`] (absent keys: the config's defaults) and `n`.
 fn adaptivity_config(a: &AdaptivityFile, seed: u64) -> (AdaptivityConfig, u32) {
     let d = AdaptivityConfig::default();
@@ -664,6 +858,13 @@ fn adaptivity_config(a: &AdaptivityFile, seed: u64) -> (AdaptivityConfig, u32) {
             .merge_whole_neighborhood
             .unwrap_or(d.merge_whole_neighborhood),
         seed,
+        interface: a.interface.unwrap_or(false).then(|| {
+            let t = InterfaceThresholds::default();
+            InterfaceThresholds {
+                split: a.interface_split.unwrap_or(t.split),
+                merge: a.interface_merge.unwrap_or(t.merge),
+            }
+        }),
     };
     (config, a.split_count.unwrap_or(3))
 }

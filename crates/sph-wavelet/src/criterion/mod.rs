@@ -1,13 +1,16 @@
 //! The refinement criteria of §4.1-4.2: the wavelet-transformed kinetic energy (eqs 9-11),
 //! surface particles from the implicit surface (eq 12) and the approximate distance field
-//! (Algorithm 1). Each is a pure function over a [`Neighborhood`]; [`crate::refine`] wraps
+//! (Algorithm 1), and the wavelet-transformed material indicator of multi-fluid scenes
+//! ([`interface`], issue #8). Each is a pure function over a [`Neighborhood`]; [`crate::refine`] wraps
 //! them as passes that store their results in named particle columns.
 
 pub mod distance_field;
+pub mod interface;
 pub mod surface;
 pub mod wavelet_energy;
 
 pub use distance_field::{DistanceField, distance_field};
+pub use interface::{INTERFACE_COLUMN, material_interface};
 pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, wavelet_energy};
 
