@@ -17,3 +17,6 @@ mod run;
 
 // `sph export`, `sph mesh`, `sph render`: files for ParaView, Blender and image viewers.
 mod export;
+
+// `[[material]]` tables: validation, the one-material run, material ids in the store.
+mod materials;

@@ -3,7 +3,7 @@
 use crate::util::{scene, scenes_dir};
 use sph_cli::scene::Scene;
 
-const SHIPPED: [&str; 8] = [
+const SHIPPED: [&str; 9] = [
     "dam_break.toml",
     "dam_break_adaptive.toml",
     "dam_break_martin_moyce.toml",
@@ -12,6 +12,7 @@ const SHIPPED: [&str; 8] = [
     "double_dam_break.toml",
     "droplet.toml",
     "taylor_green.toml",
+    "rayleigh_taylor.toml",
 ];
 
 #[test]

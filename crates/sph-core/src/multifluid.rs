@@ -29,7 +29,8 @@
 //! which is Solenthaler & Pajarola's `delta_i` when every particle has the same size, and the
 //! eq-4 density when every particle has the same material (`theta_j = m_j / rho0`). Walls add
 //! `rho0_{k(i)} sum_b V_b W_ib` (Akinci et al. 2012 at the particle's own rest density). The
-//! pressure is Tait's (eq 13) with the material's own `rho0_k` and `B_k = rho0_k c0^2 / 7`, and
+//! pressure is Tait's (eq 13) with the material's own `rho0_k` and the one stiffness
+//! `B = rho_ref c0^2 / 7` of every material (why: [`crate::material`]), and
 //! `V_i = m_i / rho_i`; the acceleration is `F_i / m_i`. Viscosity keeps eq 15's
 //! momentum-conserving form with the pair viscosity `mu_ij = 2 mu_i mu_j / (mu_i + mu_j)`
 //! (harmonic mean, 0 when either is inviscid; Cleary 1998, Hu & Adams 2006), and the walls push
@@ -153,4 +154,23 @@ pub(crate) fn pressure_factor(table: &MaterialTable, p: &Particles, out: &mut Ve
     } else {
         out.par_extend(it.map(|(&pr, &rho)| pr / (rho * rho)));
     }
+}
+
+/// The linear Rayleigh–Taylor eigenmode at zero displacement (Chandrasekhar 1961,
+/// *Hydrodynamic and Hydromagnetic Stability*, §92), to seed the instability: the potential
+/// flow `w = w0 cos(k x) e^{-k |z - z0|}`, `u = sign(z - z0) w0 sin(k x) e^{-k |z - z0|}`,
+/// `k = 2 pi / wavelength`, of an interface at height `z0` along x. It is divergence-free, its
+/// tangential jump at `z0` is the vortex sheet of the mode, and its pressure perturbation is 0,
+/// so the interface displacement grows as `(w0 / sigma) sinh(sigma t)`.
+pub fn rayleigh_taylor_mode(
+    x: crate::Vec3,
+    amplitude: Real,
+    wavelength: Real,
+    z0: Real,
+) -> crate::Vec3 {
+    let k = 2.0 * std::f64::consts::PI / wavelength;
+    let zeta = x.z - z0;
+    let e = amplitude * (-k * zeta.abs()).exp();
+    let (s, c) = (k * x.x).sin_cos();
+    crate::Vec3::new(zeta.signum() * s * e, 0.0, c * e)
 }

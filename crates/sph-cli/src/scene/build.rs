@@ -46,15 +46,17 @@ impl Scene {
         Ok(sim)
     }
 
-    /// Trims spheres out of their bounding boxes and adds initial velocity fields.
+    /// Trims spheres out of their bounding boxes and adds initial velocity fields (a
+    /// Taylor–Green vortex or a Rayleigh–Taylor interface mode).
     ///
     /// The builder pushes block after block in lattice order and nothing has reordered the
     /// store yet, so region `i` owns the next `lattice(bounds_i).len()` particles.
     fn shape_particles(&self, sim: &mut Simulation) {
-        let needs_work = self
-            .fluid
-            .iter()
-            .any(|r| matches!(r.shape, FluidShape::Sphere { .. }) || r.taylor_green.is_some());
+        let needs_work = self.fluid.iter().any(|r| {
+            matches!(r.shape, FluidShape::Sphere { .. })
+                || r.taylor_green.is_some()
+                || r.interface_mode.is_some()
+        });
         if !needs_work {
             return;
         }
@@ -69,7 +71,10 @@ impl Scene {
             {
                 keep.push(r.shape.contains(lattice_point));
                 if let Some(tg) = r.taylor_green {
-                    p.v[k] = r.velocity + tg.velocity(p.x[k]);
+                    p.v[k] += tg.velocity(p.x[k]);
+                }
+                if let Some(m) = r.interface_mode {
+                    p.v[k] += m.velocity(p.x[k]);
                 }
                 k += 1;
             }

@@ -170,6 +170,21 @@ pub struct FluidBoxFile {
     pub material: Option<String>,
     /// An initial Taylor–Green vortex added to `velocity`.
     pub taylor_green: Option<TaylorGreenFile>,
+    /// The Rayleigh–Taylor eigenmode of an interface, added to `velocity`.
+    pub interface_mode: Option<InterfaceModeFile>,
+}
+
+/// `interface_mode = { amplitude, wavelength, height }`: the linear Rayleigh–Taylor mode of an
+/// interface at `height` along x ([`sph_core::multifluid::rayleigh_taylor_mode`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InterfaceModeFile {
+    /// Vertical speed at the interface crests, `w0` (m/s).
+    pub amplitude: f64,
+    /// Wavelength along x (m); usually the periodic domain's x edge.
+    pub wavelength: f64,
+    /// Height of the interface (m).
+    pub height: f64,
 }
 
 /// `taylor_green = { amplitude, length }`: `u = U sin(kx) cos(ky)`, `v = -U cos(kx) sin(ky)`,

@@ -105,6 +105,25 @@ impl TaylorGreen {
     }
 }
 
+/// The Rayleigh–Taylor eigenmode of an interface
+/// ([`sph_core::multifluid::rayleigh_taylor_mode`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfaceMode {
+    /// `w0` (m/s).
+    pub amplitude: Real,
+    /// Wavelength along x (m).
+    pub wavelength: Real,
+    /// Height of the interface (m).
+    pub height: Real,
+}
+
+impl InterfaceMode {
+    /// Velocity at `x`.
+    pub fn velocity(&self, x: Vec3) -> Vec3 {
+        sph_core::multifluid::rayleigh_taylor_mode(x, self.amplitude, self.wavelength, self.height)
+    }
+}
+
 /// One fluid region of the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FluidRegion {
@@ -116,6 +135,8 @@ pub struct FluidRegion {
     pub velocity: Vec3,
     /// Initial vortex added to `velocity`.
     pub taylor_green: Option<TaylorGreen>,
+    /// Initial Rayleigh–Taylor mode added to `velocity`.
+    pub interface_mode: Option<InterfaceMode>,
     /// Layer of its particles.
     pub layer: Layer,
     /// Material index into [`SimParams::materials`] (0 without materials).

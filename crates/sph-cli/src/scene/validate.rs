@@ -7,8 +7,8 @@
 use super::estimate::{self, human_bytes};
 use super::file::*;
 use super::{
-    Adaptivity, FieldError, FluidRegion, FluidShape, Output, Provider, Scene, SceneError,
-    SolidRegion, TaylorGreen,
+    Adaptivity, FieldError, FluidRegion, FluidShape, InterfaceMode, Output, Provider, Scene,
+    SceneError, SolidRegion, TaylorGreen,
 };
 use sph_core::refine::MergeWeighting;
 use sph_core::{
@@ -287,6 +287,23 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
                 Range::POSITIVE,
             ),
         });
+        let interface_mode = b.interface_mode.as_ref().map(|m| InterfaceMode {
+            amplitude: c.range(
+                &format!("{name}.interface_mode.amplitude"),
+                m.amplitude,
+                Range::NON_NEGATIVE,
+            ),
+            wavelength: c.range(
+                &format!("{name}.interface_mode.wavelength"),
+                m.wavelength,
+                Range::POSITIVE,
+            ),
+            height: c.range(
+                &format!("{name}.interface_mode.height"),
+                m.height,
+                Range::new(Real::NEG_INFINITY, Real::INFINITY, true, true),
+            ),
+        });
         let material = material_index(&mut c, &name, b.material.as_deref(), &materials);
         fluid.push(FluidRegion {
             name,
@@ -294,6 +311,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             shape: FluidShape::Box { min, max },
             velocity,
             taylor_green,
+            interface_mode,
             layer: layer(b.layer),
         });
     }
@@ -309,6 +327,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
             shape: FluidShape::Sphere { center, radius },
             velocity,
             taylor_green: None,
+            interface_mode: None,
             layer: layer(s.layer),
         });
     }
@@ -932,7 +951,11 @@ impl Motion {
                 lo = lo.min(x.dot(up));
                 hi = hi.max(x.dot(up));
             }
-            speed = speed.max(r.velocity.length() + r.taylor_green.map_or(0.0, |t| t.amplitude));
+            speed = speed.max(
+                r.velocity.length()
+                    + r.taylor_green.map_or(0.0, |t| t.amplitude)
+                    + r.interface_mode.map_or(0.0, |m| m.amplitude),
+            );
         }
         let height = if hi > lo { hi - lo } else { 0.0 };
         Self {

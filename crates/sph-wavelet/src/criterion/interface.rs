@@ -22,7 +22,7 @@
 //! Large-only scale `h_L` would let children between `h_S` and `h_L` from the interface merge
 //! back at once). Refined band: within `h_S = h_L / cbrt(n)` of the interface on both sides.
 
-use super::{Neighborhood, mexican_hat};
+use super::{Neighborhood, for_each_in_scale};
 use rayon::prelude::*;
 use sph_core::{Layer, Real};
 
@@ -34,21 +34,14 @@ pub fn material_interface(nb: &Neighborhood<'_>, material: &[u16], out: &mut [Re
     let s = nb.layers.support[Layer::Small.index()];
     let inv_s2 = 1.0 / (s * s);
     out.par_iter_mut().enumerate().for_each(|(i, chi)| {
-        let xi = nb.x[i];
         // The self term: psi(0) = 1, and the indicator of `i` against itself is 0.
         let (mut psi_sum, mut other) = (1.0, 0.0);
-        for &j in nb.lists.of(i) {
-            let j = j as usize;
-            let q2 = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
-            if q2 >= 1.0 {
-                continue;
-            }
-            let psi = mexican_hat(q2);
+        for_each_in_scale(nb, i, inv_s2, |j, psi| {
             psi_sum += psi;
             if material[j] != material[i] {
                 other += psi;
             }
-        }
+        });
         // psi > 0 inside the scale, so psi_sum >= 1 and 0 <= chi < 1.
         *chi = other / psi_sum;
     });

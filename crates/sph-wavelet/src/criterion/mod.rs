@@ -81,6 +81,26 @@ pub fn build_lists(
     NeighborLists::build(&grid, x, h, x, h, true)
 }
 
+/// Calls `f(j, psi)` for every neighbour `j` of `i` inside the wavelet scale `s`
+/// (`|x_ij| < s`, `inv_s2 = 1 / s^2`), with the Mexican hat `psi(|x_ij| / s)` of eq 10, in
+/// list order: the sum of eq 9, shared by the energy and the material-interface criteria.
+#[inline]
+pub(crate) fn for_each_in_scale(
+    nb: &Neighborhood<'_>,
+    i: usize,
+    inv_s2: sph_core::Real,
+    mut f: impl FnMut(usize, sph_core::Real),
+) {
+    let xi = nb.x[i];
+    for &j in nb.lists.of(i) {
+        let j = j as usize;
+        let q2 = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
+        if q2 < 1.0 {
+            f(j, mexican_hat(q2));
+        }
+    }
+}
+
 /// Returns the step's neighbour lists, or freshly built ones if they are stale.
 pub(crate) fn lists_for<'a>(
     ctx: &StepContext<'a>,

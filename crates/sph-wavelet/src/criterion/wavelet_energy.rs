@@ -29,7 +29,7 @@
 //! Units: `u^` is in m^(1/2)/s because of the `1/sqrt(s)` of eq 9, so `e^` is in J/m; use the
 //! percentile thresholds of [`crate::refine::EnergyThreshold`] to avoid picking absolute values.
 
-use super::Neighborhood;
+use super::{Neighborhood, for_each_in_scale};
 use rayon::prelude::*;
 use sph_core::{Real, Vec3};
 
@@ -78,26 +78,20 @@ pub fn wavelet_energy(
     out.par_iter_mut().enumerate().for_each(|(i, e)| {
         let s = nb.h(i);
         let inv_s2 = 1.0 / (s * s);
-        let (xi, vi) = (nb.x[i], v[i]);
+        let vi = v[i];
         // The self term: psi(0) = 1.
         let (mut psi_sum, mut acc) = match form {
             WaveletForm::Paper => (1.0, vi),
             WaveletForm::Relative => (1.0, Vec3::ZERO),
         };
-        for &j in nb.lists.of(i) {
-            let j = j as usize;
-            let q2 = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
-            if q2 >= 1.0 {
-                continue;
-            }
-            let psi = mexican_hat(q2);
+        for_each_in_scale(nb, i, inv_s2, |j, psi| {
             psi_sum += psi;
             acc += psi
                 * match form {
                     WaveletForm::Paper => v[j],
                     WaveletForm::Relative => v[j] - vi,
                 };
-        }
+        });
         // Eq 9; psi_sum >= 1 by construction (module docs).
         let u_hat = acc / (s.sqrt() * psi_sum);
         let m = match form {
