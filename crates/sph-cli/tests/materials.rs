@@ -2,6 +2,7 @@
 //! one declared material runs exactly as a scene without tables; shapes carry their material
 //! into the particle store and the recording fields.
 
+use crate::util::SMALL;
 use sph_cli::scene::{Field, Scene, SceneError};
 
 /// Two boxes, water below and oil above, in a small tank.
@@ -171,34 +172,18 @@ fn shapes_carry_their_material() {
 /// with `[fluid]`'s values gives the same run, bit for bit.
 #[test]
 fn one_material_runs_bitwise_as_no_material() {
-    let without = r#"
-[domain]
-min = [-0.1, -0.1, -0.1]
-max = [0.5, 0.3, 0.5]
-
-[fluid]
-spacing = 0.02
-speed_of_sound = 20.0
-rest_density = 998.0
-viscosity = 0.001
-
-[[fluid.box]]
-min = [0.0, 0.0, 0.0]
-max = [0.1, 0.1, 0.2]
-
-[[solid.tank]]
-min = [0.0, 0.0, 0.0]
-max = [0.4, 0.2, 0.4]
-"#;
-    let with = without
-        .replace(
-            "[fluid]",
-            "[[material]]\nname = \"water\"\nrest_density = 998.0\nviscosity = 0.001\n\n[fluid]",
-        )
-        .replace(
-            "rest_density = 998.0\nviscosity = 0.001\n\n[[fluid.box]]",
-            "\n[[fluid.box]]",
-        );
+    let fluid = "rest_density = 998.0\nviscosity = 0.001";
+    let without = SMALL.replacen(
+        "speed_of_sound = 20.0",
+        &format!("speed_of_sound = 20.0\n{fluid}"),
+        1,
+    );
+    let with = SMALL.replacen(
+        "[fluid]",
+        &format!("[[material]]\nname = \"water\"\n{fluid}\n\n[fluid]"),
+        1,
+    );
+    assert!(without.contains(fluid) && with.contains("[[material]]"));
     let run = |text: &str| {
         let mut sim = Scene::from_toml_str(text).unwrap().build().unwrap();
         for _ in 0..30 {
@@ -207,9 +192,5 @@ max = [0.4, 0.2, 0.4]
         let p = sim.particles();
         (p.x.clone(), p.v.clone(), p.density.clone())
     };
-    assert!(
-        with.contains("[[material]]")
-            && !with.contains("rest_density = 998.0\nviscosity = 0.001\n\n[[fluid.box]]")
-    );
-    assert!(run(without) == run(&with));
+    assert!(run(&without) == run(&with));
 }

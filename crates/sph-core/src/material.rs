@@ -6,20 +6,16 @@
 //! density and pressure passes use the multi-fluid form of [`crate::multifluid`]; with one they
 //! keep the single-fluid form, and that material must agree with `fluid`.
 //!
-//! Every material shares the Tait stiffness of the reference material `fluid`,
-//! `B = rho_ref c0^2 / 7` (eq 13), the artificial viscosity and the treatment of negative
-//! pressure; each is at rest at its own rest density, and its speed of sound is
-//! `c_k = c0 sqrt(rho_ref / rho0_k)` (the reference is the densest, so `c_k >= c0`; the
-//! time step follows the largest, [`crate::SimParams::max_speed_of_sound`]).
+//! Every material shares the numerical speed of sound `c0`, the artificial viscosity and the
+//! treatment of negative pressure of `fluid`; its Tait stiffness is its own,
+//! `B_k = rho0_k c0^2 / 7` (eq 13), so each fluid is at rest at its own rest density (as
+//! Solenthaler & Pajarola 2008, whose stiffness multiplies `rho - rho0_k`).
 //!
-//! **Why one stiffness** (measured, `crates/sph-core/tests/multifluid.rs`): the pressure is
-//! continuous across an interface, so with `B_k = rho0_k c0^2 / 7` the light fluid would be
-//! compressed `rho_h / rho_l` times more than the heavy one at the interface, and the kernel
-//! sum of the number density mixes the two compressions, an error of order
-//! `p (rho_h / rho_l - 1) / 2` in the heavy fluid's pressure there, whatever `c0`. In a still
-//! 1:10 tank the water rows settled into an odd-even pressure pattern of +-7 % of the floor
-//! pressure (RMS 4.6 % of the layer's own `rho g H`); with one stiffness both fluids compress
-//! alike at equal pressure.
+//! One stiffness `B = rho_ref c0^2 / 7` for every material (the light fluid then has the
+//! sound speed `c0 sqrt(rho_ref / rho0_k)`, and 3.2 times the steps at 1:10) was tried and
+//! measured no better in the still two-layer tanks of `crates/sph-core/tests/multifluid.rs`
+//! (1:10: water RMS 4.7 % of its own `rho g H` against 4.6 %, oil 8.6 % against 7.9 %;
+//! 1:1.25: water 1.9 % against 1.1 %), so `c0` is shared instead.
 
 use crate::math::Real;
 use crate::params::FluidParams;
@@ -52,14 +48,12 @@ impl Material {
         }
     }
 
-    /// `fluid` (the reference material) with this material's rest density, viscosity and the
-    /// speed of sound `c0 sqrt(rho_ref / rho0_k)` of the shared stiffness (artificial viscosity
-    /// and negative-pressure treatment kept): its Tait equation and time-step limits.
+    /// `fluid` with this material's rest density and viscosity (the shared `c0`, artificial
+    /// viscosity and negative-pressure treatment kept): its Tait equation and time-step limits.
     pub fn fluid(&self, fluid: &FluidParams) -> FluidParams {
         FluidParams {
             rest_density: self.rest_density,
             viscosity: self.viscosity,
-            speed_of_sound: fluid.speed_of_sound * (fluid.rest_density / self.rest_density).sqrt(),
             ..*fluid
         }
     }

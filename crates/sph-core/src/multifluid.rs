@@ -29,8 +29,8 @@
 //! which is Solenthaler & Pajarola's `delta_i` when every particle has the same size, and the
 //! eq-4 density when every particle has the same material (`theta_j = m_j / rho0`). Walls add
 //! `rho0_{k(i)} sum_b V_b W_ib` (Akinci et al. 2012 at the particle's own rest density). The
-//! pressure is Tait's (eq 13) with the material's own `rho0_k` and the one stiffness
-//! `B = rho_ref c0^2 / 7` of every material (why: [`crate::material`]), and
+//! pressure is Tait's (eq 13) with the material's own `rho0_k` and `B_k = rho0_k c0^2 / 7`
+//! (the choice is measured in [`crate::material`]), and
 //! `V_i = m_i / rho_i`; the acceleration is `F_i / m_i`. Viscosity keeps eq 15's
 //! momentum-conserving form with the pair viscosity `mu_ij = 2 mu_i mu_j / (mu_i + mu_j)`
 //! (harmonic mean, 0 when either is inviscid; Cleary 1998, Hu & Adams 2006), and the walls push

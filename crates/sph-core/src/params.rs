@@ -348,14 +348,6 @@ impl SimParams {
         }
     }
 
-    /// The largest speed of sound of the materials, `c0 sqrt(rho_ref / min rho0_k)`
-    /// ([`crate::material`]); `c0` itself for one fluid. The CFL conditions use it.
-    pub fn max_speed_of_sound(&self) -> Real {
-        (0..self.material_count())
-            .map(|k| self.material_fluid(k as u16).speed_of_sound)
-            .fold(self.fluid.speed_of_sound, Real::max)
-    }
-
     /// Nominal mass of a particle of material `k` in `layer`: the layer mass of
     /// [`SimParams::layers`] scaled by `rho0_k / rho_ref`, so every material fills the same
     /// lattice volume `V_layer` at its own rest density. Single-fluid: exactly the layer mass.
@@ -392,10 +384,9 @@ impl SimParams {
     }
 
     /// The largest stable step by the CFL, body-force and viscous conditions, for the largest
-    /// speed `vmax` and acceleration `amax` (Monaghan 1992; Morris et al. 1997); the CFL
-    /// condition with the largest speed of sound of the materials.
+    /// speed `vmax` and acceleration `amax` (Monaghan 1992; Morris et al. 1997).
     pub fn stable_dt(&self, cfl: Real, min_spacing: Real, vmax: Real, amax: Real) -> Real {
-        let mut dt = cfl * min_spacing / (self.max_speed_of_sound() + vmax);
+        let mut dt = cfl * min_spacing / (self.fluid.speed_of_sound + vmax);
         if amax > 0.0 {
             dt = dt.min(0.25 * (min_spacing / amax).sqrt());
         }

@@ -323,7 +323,7 @@ impl Simulation {
         }
         match self.params.time_stepping {
             TimeStepping::Fixed(dt) => {
-                let cfl = dt * (self.params.max_speed_of_sound() + vmax) / s;
+                let cfl = dt * (c0 + vmax) / s;
                 if cfl > self.params.cfl_limit {
                     return Err(StepError::CflViolation {
                         dt,
