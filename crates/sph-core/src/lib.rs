@@ -13,6 +13,9 @@
 //! - **Physics:** summation density with the symmetrised two-scale kernel (eq 4), Tait's
 //!   equation (eq 13), symmetric pressure force (eq 14), viscosity (eq 15), Monaghan artificial
 //!   viscosity, gravity; Akinci 2012 boundary particles; periodic axes.
+//! - **Several fluids:** [`Material`]s in [`SimParams::materials`]; with two or more, the
+//!   number-density form of Solenthaler & Pajarola 2008 adapted to two particle sizes
+//!   ([`multifluid`]); a particle's material survives sorting, split and merge.
 //! - **Time stepping:** symplectic Euler with a fixed or CFL-adaptive step; non-finite values,
 //!   CFL violations and supersonic particles are returned as [`StepError`].
 //! - **Extension:** [`Force`] and [`Pass`] plug in surface tension, refinement criteria and
