@@ -20,3 +20,6 @@ mod export;
 
 // `sph bench accuracy --quick`: the physics bounds of the reference cases, and the files.
 mod bench;
+
+// `[[material]]` tables: validation, the one-material run, material ids in the store.
+mod materials;

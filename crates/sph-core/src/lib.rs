@@ -14,6 +14,9 @@
 //!   continuity equation with delta-SPH diffusion ([`DensityMethod`]), Tait's
 //!   equation (eq 13), symmetric pressure force (eq 14), viscosity (eq 15), Monaghan artificial
 //!   viscosity, gravity; Akinci 2012 boundary particles; periodic axes.
+//! - **Several fluids:** [`Material`]s in [`SimParams::materials`]; with two or more, the
+//!   number-density form of Solenthaler & Pajarola 2008 adapted to two particle sizes
+//!   ([`multifluid`]); a particle's material survives sorting, split and merge.
 //! - **Time stepping:** symplectic Euler with a fixed or CFL-adaptive step; non-finite values,
 //!   CFL violations and supersonic particles are returned as [`StepError`].
 //! - **Reference cases:** the scenes and error measures of the validation tests and the
@@ -59,7 +62,9 @@ pub mod error;
 pub(crate) mod force;
 pub mod grid;
 pub mod kernel;
+pub mod material;
 pub mod math;
+pub mod multifluid;
 pub mod params;
 pub mod particles;
 pub mod pass;
@@ -76,6 +81,7 @@ pub use domain::Domain;
 pub use error::StepError;
 pub use force::surface_tension::{self, SurfaceTensionConfig, SurfaceTensionModel};
 pub use kernel::{Kernel, KernelKind};
+pub use material::Material;
 pub use math::{Real, Vec3};
 pub use params::{
     BoundaryModel, DensityMethod, FluidParams, LayerParams, NegativePressure, ParamError,

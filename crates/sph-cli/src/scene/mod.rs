@@ -102,6 +102,25 @@ impl TaylorGreen {
     }
 }
 
+/// The Rayleigh–Taylor eigenmode of an interface
+/// ([`sph_core::multifluid::rayleigh_taylor_mode`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfaceMode {
+    /// `w0` (m/s).
+    pub amplitude: Real,
+    /// Wavelength along x (m).
+    pub wavelength: Real,
+    /// Height of the interface (m).
+    pub height: Real,
+}
+
+impl InterfaceMode {
+    /// Velocity at `x`.
+    pub fn velocity(&self, x: Vec3) -> Vec3 {
+        sph_core::multifluid::rayleigh_taylor_mode(x, self.amplitude, self.wavelength, self.height)
+    }
+}
+
 /// One fluid region of the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FluidRegion {
@@ -113,8 +132,12 @@ pub struct FluidRegion {
     pub velocity: Vec3,
     /// Initial vortex added to `velocity`.
     pub taylor_green: Option<TaylorGreen>,
+    /// Initial Rayleigh–Taylor mode added to `velocity`.
+    pub interface_mode: Option<InterfaceMode>,
     /// Layer of its particles.
     pub layer: Layer,
+    /// Material index into [`SimParams::materials`] (0 without materials).
+    pub material: u16,
 }
 
 /// One solid of the scene.
@@ -160,7 +183,9 @@ impl Field {
     /// these are also the names of the particle columns the passes register
     /// ([`sph_wavelet::criterion::ENERGY_COLUMN`], [`sph_core::surface_tension::ColourColumns`], ...).
     pub fn columns(self) -> &'static [&'static str] {
-        use sph_wavelet::criterion::{DISTANCE_COLUMN, ENERGY_COLUMN, SURFACE_COLUMN};
+        use sph_wavelet::criterion::{
+            DISTANCE_COLUMN, ENERGY_COLUMN, INTERFACE_COLUMN, SURFACE_COLUMN,
+        };
         match self {
             Field::Speed => &["speed"],
             Field::Velocity => &["vx", "vy", "vz"],
@@ -173,6 +198,7 @@ impl Field {
             Field::WaveletEnergy => &[ENERGY_COLUMN],
             Field::SurfaceDistance => &[DISTANCE_COLUMN],
             Field::Surface => &[SURFACE_COLUMN],
+            Field::MaterialInterface => &[INTERFACE_COLUMN],
             Field::ColourSurface => &["colour_surface"],
             Field::Colour => &["colour"],
             Field::ColourGradient => &["colour_grad_x", "colour_grad_y", "colour_grad_z"],
@@ -193,7 +219,10 @@ impl Field {
     /// Which table's passes compute this field.
     pub fn provider(self) -> Provider {
         match self {
-            Field::WaveletEnergy | Field::SurfaceDistance | Field::Surface => Provider::Adaptivity,
+            Field::WaveletEnergy
+            | Field::SurfaceDistance
+            | Field::Surface
+            | Field::MaterialInterface => Provider::Adaptivity,
             Field::Colour
             | Field::ColourSurface
             | Field::ColourGradient

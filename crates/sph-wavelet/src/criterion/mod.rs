@@ -1,13 +1,16 @@
 //! The refinement criteria of §4.1-4.2: the wavelet-transformed kinetic energy (eqs 9-11),
 //! surface particles from the implicit surface (eq 12) and the approximate distance field
-//! (Algorithm 1). Each is a pure function over a [`Neighborhood`]; [`crate::refine`] wraps
+//! (Algorithm 1), and the wavelet-transformed material indicator of multi-fluid scenes
+//! ([`interface`], issue #8). Each is a pure function over a [`Neighborhood`]; [`crate::refine`] wraps
 //! them as passes that store their results in named particle columns.
 
 pub mod distance_field;
+pub mod interface;
 pub mod surface;
 pub mod wavelet_energy;
 
 pub use distance_field::{DistanceField, distance_field};
+pub use interface::{INTERFACE_COLUMN, material_interface};
 pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, wavelet_energy};
 
@@ -76,6 +79,26 @@ pub fn build_lists(
     grid.update(x);
     let h = |i: usize| layers.support[layer[i].index()];
     NeighborLists::build(&grid, x, h, x, h, true)
+}
+
+/// Calls `f(j, psi)` for every neighbour `j` of `i` inside the wavelet scale `s`
+/// (`|x_ij| < s`, `inv_s2 = 1 / s^2`), with the Mexican hat `psi(|x_ij| / s)` of eq 10, in
+/// list order: the sum of eq 9, shared by the energy and the material-interface criteria.
+#[inline]
+pub(crate) fn for_each_in_scale(
+    nb: &Neighborhood<'_>,
+    i: usize,
+    inv_s2: sph_core::Real,
+    mut f: impl FnMut(usize, sph_core::Real),
+) {
+    let xi = nb.x[i];
+    for &j in nb.lists.of(i) {
+        let j = j as usize;
+        let q2 = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
+        if q2 < 1.0 {
+            f(j, mexican_hat(q2));
+        }
+    }
 }
 
 /// Returns the step's neighbour lists, or freshly built ones if they are stale.
