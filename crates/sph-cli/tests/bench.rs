@@ -25,10 +25,10 @@ const TG_REQUIRED: f64 = 0.10;
 /// as the current state (69.3 % measured) until the solver has a remedy.
 const TG_BOUND_NOW: f64 = 0.75;
 
-/// The adaptive dam break against the uniform fine run (issue #4): measured at 6 Large
-/// particles across, continuity density, mean front difference over T <= 3: adaptive 4.65 %,
-/// coarse 5.89 % (with summation density the adaptive run was 83.8 % off: every split jolted
-/// the pressure). Asserted: the adaptive run is closer to the fine one than the coarse run.
+// The adaptive dam break against the uniform fine run (issue #4): measured at 6 Large
+// particles across, continuity density, mean front difference over T <= 3: adaptive 4.65 %,
+// coarse 5.89 % (with summation density the adaptive run was 83.8 % off: every split jolted
+// the pressure). Asserted: the adaptive run is closer to the fine one than the coarse run.
 
 fn errors(rows: &[Row], case: Case) -> Vec<(String, f64)> {
     rows.iter()
