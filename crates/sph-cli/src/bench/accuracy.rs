@@ -165,6 +165,38 @@ pub fn tank_settle() -> Real {
 /// End of the Taylor–Green comparison (s); the reference's `|u|max` has fallen to 0.45 U.
 pub const TG_T_END: Real = 0.5;
 
+/// Particles across each case's length scale, per matrix.
+struct Resolutions {
+    /// Martin & Moyce: across the column width `a`.
+    martin_moyce: &'static [usize],
+    /// Hydrostatic tank: over the depth, CFL-adaptive steps.
+    tank: &'static [usize],
+    /// Hydrostatic tank: over the depth, fixed steps.
+    tank_fixed: &'static [usize],
+    /// Taylor-Green: over the period `L`.
+    taylor_green: &'static [usize],
+    /// Adaptive dam break: Large particles across the column.
+    adaptive: &'static [usize],
+}
+
+/// The CI subset. The tank is coarse: 20 spacings over the depth take ~4 minutes, 30 ~10.
+const QUICK: Resolutions = Resolutions {
+    martin_moyce: &[10],
+    tank: &[10],
+    tank_fixed: &[],
+    taylor_green: &[20],
+    adaptive: &[6],
+};
+
+/// The full run (~18 minutes on 2 cores).
+const FULL: Resolutions = Resolutions {
+    martin_moyce: &[8, 10, 14, 20],
+    tank: &[8, 10, 15, 20],
+    tank_fixed: &[10, 15],
+    taylor_green: &[16, 20, 30, 40],
+    adaptive: &[6, 8, 10],
+};
+
 /// The matrix: `quick` is the CI subset (a few minutes on 2 cores), otherwise the full run.
 pub fn matrix(quick: bool) -> Vec<Config> {
     let c = |case, across, kernel, stepping, sizes| Config {
@@ -179,39 +211,26 @@ pub fn matrix(quick: bool) -> Vec<Config> {
     use Sizes::*;
     use Stepping::*;
     let mut m = Vec::new();
-    // Particles across: Martin & Moyce column width, tank depth, vortex period, adaptive
-    // column width (Large). The quick tank is coarse: a 30-across tank takes ~10 minutes.
-    let (mm, tank, tank_fixed, tg, adaptive): (&[usize], &[usize], &[usize], &[usize], &[usize]) =
-        if quick {
-            (&[10], &[10], &[], &[20], &[6])
-        } else {
-            (
-                &[8, 10, 14, 20],
-                &[8, 10, 15, 20],
-                &[10, 15],
-                &[16, 20, 30, 40],
-                &[6, 8, 10],
-            )
-        };
-    for &n in mm {
+    let r = if quick { QUICK } else { FULL };
+    for &n in r.martin_moyce {
         for k in KernelKind::ALL {
             m.push(c(MartinMoyce, n, k, Cfl, Uniform));
         }
         m.push(c(MartinMoyce, n, CubicSpline, Fixed, Uniform));
     }
-    for &n in tank {
+    for &n in r.tank {
         m.push(c(Hydrostatic, n, WendlandC2, Cfl, Uniform));
     }
-    for &n in tank_fixed {
+    for &n in r.tank_fixed {
         m.push(c(Hydrostatic, n, WendlandC2, Fixed, Uniform));
     }
-    for &n in tg {
+    for &n in r.taylor_green {
         m.push(c(TaylorGreen, n, WendlandC2, Cfl, Uniform));
         if !quick {
             m.push(c(TaylorGreen, n, CubicSpline, Cfl, Uniform));
         }
     }
-    for &n in adaptive {
+    for &n in r.adaptive {
         for s in [Fine, Coarse, Adaptive] {
             m.push(c(AdaptiveDamBreak, n, CubicSpline, Cfl, s));
         }
