@@ -5,7 +5,7 @@
 
 use crate::boundary::Boundary;
 use crate::grid::NeighborLists;
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, outside_pair_support};
 use crate::math::Real;
 use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
@@ -66,13 +66,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 let j = j as usize;
                 let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
                 // Out of range (superset lists with a skin): the term is exactly zero.
-                let lim = if SINGLE {
-                    hi2
-                } else {
-                    let h = hi.max(k[layer[j].index()].support());
-                    h * h
-                };
-                if d2 >= lim {
+                if outside_pair_support::<K, SINGLE>(ki, &k[layer[j].index()], hi2, d2) {
                     continue;
                 }
                 let r = d2.sqrt();

@@ -9,7 +9,7 @@ mod viscosity;
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::NeighborLists;
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, outside_pair_support};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
@@ -118,13 +118,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
             let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
             let d2 = xij.length_squared();
             // Out of range (superset lists with a skin): every term is exactly zero.
-            let lim = if SINGLE {
-                hi2
-            } else {
-                let h = hi.max(kj.support());
-                h * h
-            };
-            if d2 >= lim {
+            if outside_pair_support::<K, SINGLE>(ki, kj, hi2, d2) {
                 continue;
             }
             let r = d2.sqrt();

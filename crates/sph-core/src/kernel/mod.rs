@@ -51,6 +51,26 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     }
 }
 
+/// Whether a pair at squared distance `d2` lies outside the larger of the two supports, the
+/// range of the two-scale pair sums (eqs 4, 14, 15): such a pair (a superset list with a Verlet
+/// skin) adds exactly zero and is skipped. `hi2 = h_i^2`; with one layer (`SINGLE`) both
+/// kernels are the same instance and the test is `d2 >= h_i^2`.
+#[inline(always)]
+pub(crate) fn outside_pair_support<K: Kernel, const SINGLE: bool>(
+    ki: &K,
+    kj: &K,
+    hi2: Real,
+    d2: Real,
+) -> bool {
+    let lim = if SINGLE {
+        hi2
+    } else {
+        let h = ki.support().max(kj.support());
+        h * h
+    };
+    d2 >= lim
+}
+
 /// The "Brookshaw / Morris" Laplacian `-2 (dW/dr) / r`, used by kernels whose second
 /// derivative changes sign (Morris, Fox, Zhu 1997, J. Comput. Phys. 136, eq 10).
 #[inline]
