@@ -16,7 +16,7 @@
 use crate::boundary::Boundary;
 use crate::eos::Tait;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support};
+use crate::kernel::{Kernel, outside_pair_support, pair_pass};
 use crate::math::{Real, Vec3};
 use crate::params::SimParams;
 use crate::particles::Particles;
@@ -51,12 +51,11 @@ pub(crate) fn advance_density<K: Kernel>(
     };
     rate.clear();
     rate.resize(p.len(), 0.0);
-    match (params.domain.is_periodic(), single) {
-        (false, true) => density_rate::<K, false, true>(k, &args, p, rate),
-        (false, false) => density_rate::<K, false, false>(k, &args, p, rate),
-        (true, true) => density_rate::<K, true, true>(k, &args, p, rate),
-        (true, false) => density_rate::<K, true, false>(k, &args, p, rate),
-    }
+    pair_pass!(
+        params.domain.is_periodic(),
+        single,
+        density_rate::<K>(k, &args, p, rate)
+    );
     p.density
         .par_iter_mut()
         .zip(p.pressure.par_iter_mut())

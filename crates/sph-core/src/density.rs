@@ -5,7 +5,7 @@
 
 use crate::boundary::Boundary;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support};
+use crate::kernel::{Kernel, outside_pair_support, pair_pass};
 use crate::math::Real;
 use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
@@ -28,12 +28,11 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     // Static dispatch on periodicity and on "one layer only", so the pair loop has neither
     // test; the arithmetic (and so every bit of the result) is the general form's.
     let single = p.count_per_layer().contains(&0);
-    match (params.domain.is_periodic(), single) {
-        (false, true) => pass::<K, false, true>(k, params, table, theta, nb, boundary, bnb, p),
-        (false, false) => pass::<K, false, false>(k, params, table, theta, nb, boundary, bnb, p),
-        (true, true) => pass::<K, true, true>(k, params, table, theta, nb, boundary, bnb, p),
-        (true, false) => pass::<K, true, false>(k, params, table, theta, nb, boundary, bnb, p),
-    }
+    pair_pass!(
+        params.domain.is_periodic(),
+        single,
+        pass::<K>(k, params, table, theta, nb, boundary, bnb, p)
+    );
 }
 
 #[allow(clippy::too_many_arguments)]

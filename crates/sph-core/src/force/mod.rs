@@ -9,7 +9,7 @@ mod viscosity;
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support};
+use crate::kernel::{Kernel, outside_pair_support, pair_pass};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
@@ -65,12 +65,11 @@ impl<K: Kernel> Forces<'_, K> {
     /// Static dispatch on periodicity and on "one layer only" (see `density`).
     fn dispatch<const MULTI: bool>(&self, p: &mut Particles, q: &[Real]) {
         let single = p.count_per_layer().contains(&0);
-        match (self.params.domain.is_periodic(), single) {
-            (false, true) => pass::<K, false, true, MULTI>(self, p, q),
-            (false, false) => pass::<K, false, false, MULTI>(self, p, q),
-            (true, true) => pass::<K, true, true, MULTI>(self, p, q),
-            (true, false) => pass::<K, true, false, MULTI>(self, p, q),
-        }
+        pair_pass!(
+            self.params.domain.is_periodic(),
+            single,
+            pass::<K, MULTI>(self, p, q)
+        );
     }
 }
 
@@ -107,8 +106,15 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
         // own rest density for the walls.
         let inv_mi = if MULTI { 1.0 / mi } else { 0.0 };
         let rho0_i = if MULTI { table.rho0(material, i) } else { rho0 };
+        let rho0_i2 = rho0_i * rho0_i;
         let hi = ki.support();
         let hi2 = hi * hi;
+        // The wall term takes `p_i / rho_i^2` also in a multi-fluid scene.
+        let pi_wall = if MULTI {
+            pressure[i] / (rho_i * rho_i)
+        } else {
+            pi
+        };
         let mut acc_p = Vec3::ZERO;
         let mut lap_v = Vec3::ZERO;
         for &j in nb.of(i) {
@@ -189,13 +195,8 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
             // neither: it grew round-off into a blow-up in a closed box, measured.)
             let pb = match (adami, MULTI) {
                 (true, false) => boundary.pressure[b] * inv_rho0_2,
-                (true, true) => boundary.pressure[b] / (rho0_i * rho0_i),
+                (true, true) => boundary.pressure[b] / rho0_i2,
                 (false, _) => 0.0,
-            };
-            let pi_wall = if MULTI {
-                pressure[i] / (rho_i * rho_i)
-            } else {
-                pi
             };
             acc_p += pressure::pair(psi, pi_wall, pb, grad);
             if alpha > 0.0 {

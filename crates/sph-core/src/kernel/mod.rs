@@ -71,6 +71,21 @@ pub(crate) fn outside_pair_support<K: Kernel, const SINGLE: bool>(
     d2 >= lim
 }
 
+/// Calls `$f::<$K, PERIODIC, SINGLE, ...>(args)` with the two const flags of the pair loops
+/// (eqs 4, 14, 15 and the continuity equation) set from `$periodic` (any periodic axis) and
+/// `$single` (one layer only): static dispatch, so the pair loop tests neither.
+macro_rules! pair_pass {
+    ($periodic:expr, $single:expr, $f:ident::<$K:ty $(, $c:tt)*>($($arg:expr),* $(,)?)) => {
+        match ($periodic, $single) {
+            (false, true) => $f::<$K, false, true $(, $c)*>($($arg),*),
+            (false, false) => $f::<$K, false, false $(, $c)*>($($arg),*),
+            (true, true) => $f::<$K, true, true $(, $c)*>($($arg),*),
+            (true, false) => $f::<$K, true, false $(, $c)*>($($arg),*),
+        }
+    };
+}
+pub(crate) use pair_pass;
+
 /// The "Brookshaw / Morris" Laplacian `-2 (dW/dr) / r`, used by kernels whose second
 /// derivative changes sign (Morris, Fox, Zhu 1997, J. Comput. Phys. 136, eq 10).
 #[inline]
