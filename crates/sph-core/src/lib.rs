@@ -62,6 +62,7 @@ pub mod error;
 pub(crate) mod force;
 pub mod grid;
 pub mod kernel;
+pub(crate) mod lanes;
 pub mod material;
 pub mod math;
 pub mod multifluid;
@@ -71,6 +72,7 @@ pub mod pass;
 pub mod reduce;
 pub mod refine;
 pub mod rng;
+pub(crate) mod simd;
 pub mod simulation;
 pub mod timing;
 

@@ -84,6 +84,8 @@ pub struct Simulation {
     verlet: Option<(NeighborLists, NeighborLists)>,
     /// With a skin: positions when `verlet` was built.
     verlet_x: Vec<Vec3>,
+    /// Scratch: the per-particle status of the advection pass (see `step`).
+    status: Vec<u8>,
     /// Number of neighbour-list rebuilds (every step without a skin).
     rebuilds: u64,
     forces: Vec<Box<dyn Force>>,
@@ -123,6 +125,7 @@ impl Simulation {
             skin: 0.0,
             verlet: None,
             verlet_x: Vec::new(),
+            status: Vec::new(),
             rebuilds: 0,
             forces: Vec::new(),
             passes: Vec::new(),
@@ -690,29 +693,49 @@ impl Simulation {
         refinement.splits += after.splits;
         refinement.merges += after.merges;
 
-        // Advection and the domain check.
+        // Advection, the finiteness checks and the domain check, in one pass: a status per
+        // particle (0 fine, 1 velocity not finite, 2 position not finite, 3 outside).
         let t = Instant::now();
         let domain = self.params.domain;
+        let mut status = std::mem::take(&mut self.status);
         {
             let p = &mut self.particles;
-            p.x.par_iter_mut()
-                .zip(p.v.par_iter())
-                .for_each(|(x, v)| *x = domain.wrap(*x + *v * dt));
+            status.clear();
+            status.par_extend(p.x.par_iter_mut().zip(p.v.par_iter()).map(|(x, v)| {
+                *x = domain.wrap(*x + *v * dt);
+                if !v.is_finite() {
+                    1u8
+                } else if !x.is_finite() {
+                    2
+                } else if !domain.contains(*x) {
+                    3
+                } else {
+                    0
+                }
+            }));
         }
-        self.check_finite("velocity", &self.particles.v)?;
-        self.check_finite("position", &self.particles.x)?;
-        let keep: Vec<bool> = self
-            .particles
-            .x
-            .par_iter()
-            .map(|x| domain.contains(*x))
-            .collect();
-        let removed = keep.iter().filter(|k| !**k).count();
+        let bad = status.par_iter().any(|&s| s == 1 || s == 2);
+        for (code, quantity) in [(1, "velocity"), (2, "position")] {
+            if let Some(i) = bad
+                .then(|| status.par_iter().position_first(|&s| s == code))
+                .flatten()
+            {
+                return Err(StepError::NonFinite {
+                    quantity,
+                    id: self.particles.id[i],
+                    step: self.step + 1,
+                    time: self.time,
+                });
+            }
+        }
+        let removed = status.par_iter().filter(|&&s| s == 3).count();
         if removed > 0 {
+            let keep: Vec<bool> = status.iter().map(|&s| s != 3).collect();
             self.particles.retain(&keep);
             self.verlet = None;
             self.removed_total += removed;
         }
+        self.status = status;
         integrate += t.elapsed();
         self.timings.record(pass_names::INTEGRATE, integrate);
 

@@ -2,6 +2,9 @@
 //! one pass over the neighbour lists. The pair terms live in their own modules. A multi-fluid
 //! scene takes the pressure and viscosity of [`crate::multifluid`] (`MULTI`).
 
+// Lane loops index several arrays by the lane number (`crate::lanes`).
+#![allow(clippy::needless_range_loop)]
+
 mod pressure;
 pub mod surface_tension;
 mod viscosity;
@@ -9,12 +12,13 @@ mod viscosity;
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support, pair_pass};
+use crate::kernel::{Kernel, pair_pass};
+use crate::lanes::{LANES, LaneSum3, dot, keep, norm2, put3};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
-use crate::particles::Particles;
-use rayon::prelude::*;
+use crate::particles::{Layer, Particles};
+use crate::simd::{ParticleMap, par_map};
 
 /// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
 ///
@@ -78,134 +82,246 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
     p: &mut Particles,
     q: &[Real],
 ) {
-    let (k, params, table, gravity) = (f.k, f.params, f.table, f.gravity);
-    let (nb, boundary, bnb) = (f.nb, f.boundary, f.bnb);
-    let domain: &Domain = &params.domain;
-    let paper = params.form == TwoScaleForm::Paper;
-    let adami = params.boundary_model == BoundaryModel::Adami2012;
-    let inv_rho0_2 = 1.0 / (params.fluid.rest_density * params.fluid.rest_density);
-    let f = &params.fluid;
-    let (mut mu, alpha, c0, rho0, g) = (
-        f.viscosity,
-        f.artificial_viscosity,
-        f.speed_of_sound,
-        f.rest_density,
-        gravity,
-    );
+    let params = f.params;
+    let fl = &params.fluid;
+    let mut mu = fl.viscosity;
     if MULTI {
         // Only a switch here: the pair viscosity is per material pair.
-        mu = if table.any_viscous() { 1.0 } else { 0.0 };
+        mu = if f.table.any_viscous() { 1.0 } else { 0.0 };
     }
-    let (x, v, mass, rho, layer) = (&p.x, &p.v, &p.mass, &p.density, &p.layer);
-    let (material, pressure) = (&p.material, &p.pressure);
-    p.a.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let ki = &k[layer[i].index()];
+    let map = ForcePass::<K, PERIODIC, SINGLE, MULTI> {
+        k: f.k,
+        table: f.table,
+        domain: &params.domain,
+        paper: params.form == TwoScaleForm::Paper,
+        adami: params.boundary_model == BoundaryModel::Adami2012,
+        inv_rho0_2: 1.0 / (fl.rest_density * fl.rest_density),
+        mu,
+        alpha: fl.artificial_viscosity,
+        c0: fl.speed_of_sound,
+        rho0: fl.rest_density,
+        g: f.gravity,
+        nb: f.nb,
+        boundary: f.boundary,
+        bnb: f.bnb,
+        x: &p.x,
+        v: &p.v,
+        mass: &p.mass,
+        rho: &p.density,
+        pressure: &p.pressure,
+        layer: &p.layer,
+        material: &p.material,
+        q,
+    };
+    par_map(&map, &mut p.a);
+}
+
+/// The force pass: everything one particle's acceleration reads.
+struct ForcePass<'a, K, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> {
+    k: &'a [K; 2],
+    table: &'a MaterialTable,
+    domain: &'a Domain,
+    paper: bool,
+    adami: bool,
+    inv_rho0_2: Real,
+    mu: Real,
+    alpha: Real,
+    c0: Real,
+    rho0: Real,
+    g: Vec3,
+    nb: &'a NeighborLists,
+    boundary: &'a Boundary,
+    bnb: &'a NeighborLists,
+    x: &'a [Vec3],
+    v: &'a [Vec3],
+    mass: &'a [Real],
+    rho: &'a [Real],
+    pressure: &'a [Real],
+    layer: &'a [Layer],
+    material: &'a [u16],
+    /// `p / rho^2` (multi-fluid: `p V^2`) per particle.
+    q: &'a [Real],
+}
+
+impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> ParticleMap
+    for ForcePass<'_, K, PERIODIC, SINGLE, MULTI>
+{
+    type Out = Vec3;
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> Vec3 {
+        let (k, x, v, mass, rho) = (self.k, self.x, self.v, self.mass, self.rho);
+        let (alpha, c0, mu, paper) = (self.alpha, self.c0, self.mu, self.paper);
+        let ki = &k[self.layer[i].index()];
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
-        let pi = q[i];
+        let pi = self.q[i];
         // Multi-fluid: `1/m_i` of `-(1/m_i) (p_i V_i^2 + p_j V_j^2) gradW`, and the particle's
         // own rest density for the walls.
         let inv_mi = if MULTI { 1.0 / mi } else { 0.0 };
-        let rho0_i = if MULTI { table.rho0(material, i) } else { rho0 };
-        let rho0_i2 = rho0_i * rho0_i;
+        let rho0_i = if MULTI {
+            self.table.rho0(self.material, i)
+        } else {
+            self.rho0
+        };
         let hi = ki.support();
         let hi2 = hi * hi;
+        // Pair terms LANES at a time (`crate::lanes`): `sp` sums `x_ij s_ij` (pressure and
+        // artificial viscosity both act along `gradW_ij = x_ij dW/r`), `sv` sums
+        // `(v_j - v_i) c_ij` (eq 15). Each lane loop is straight-line code, so it vectorises.
+        let mut sp = LaneSum3::default();
+        let mut sv = LaneSum3::default();
+        for chunk in self.nb.of(i).chunks(LANES) {
+            let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+            let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
+            let (mut small, mut visc) = ([false; LANES], [1.0; LANES]);
+            for (l, &j) in chunk.iter().enumerate() {
+                let j = j as usize;
+                put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
+                put3(&mut vij, l, vi - v[j]);
+                (mj[l], rhoj[l], qj[l]) = (mass[j], rho[j], self.q[j]);
+                small[l] = !SINGLE && self.layer[j] == Layer::Small;
+                if MULTI && mu > 0.0 {
+                    visc[l] = self
+                        .table
+                        .pair_viscosity(self.material[i], self.material[j]);
+                }
+            }
+            let (mut r, mut d2, mut dw) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+            let (mut hj, mut active) = ([hi; LANES], [false; LANES]);
+            for l in 0..LANES {
+                d2[l] = norm2(&xij, l);
+                r[l] = d2[l].sqrt();
+                let dwi = ki.dw_dr(r[l]);
+                if SINGLE {
+                    dw[l] = dwi;
+                    active[l] = (d2[l] < hi2) & (r[l] > 0.0);
+                } else {
+                    // Both layers' kernels, then the neighbour's: a select, not a branch.
+                    let (d0, d1) = (k[0].dw_dr(r[l]), k[1].dw_dr(r[l]));
+                    let (h0, h1) = (k[0].support(), k[1].support());
+                    hj[l] = if small[l] { h1 } else { h0 };
+                    dw[l] = 0.5 * (dwi + if small[l] { d1 } else { d0 });
+                    // Superset lists with a Verlet skin hold pairs out of range.
+                    let h = hi.max(hj[l]);
+                    active[l] = (d2[l] < h * h) & (r[l] > 0.0);
+                }
+            }
+            // Eq 14, and Monaghan's `-m_j Pi_ij`, both per unit of `gradW_ij`.
+            let mut t = [0.0; LANES];
+            for l in 0..LANES {
+                let m_pair = if MULTI {
+                    inv_mi
+                } else if paper {
+                    0.5 * (mi + mj[l])
+                } else {
+                    mj[l]
+                };
+                t[l] = pressure::coefficient(m_pair, pi, qj[l]);
+            }
+            if alpha > 0.0 {
+                for l in 0..LANES {
+                    t[l] += viscosity::monaghan_coefficient(
+                        alpha,
+                        c0,
+                        0.25 * (hi + hj[l]),
+                        mj[l],
+                        0.5 * (rho_i + rhoj[l]),
+                        dot(&vij, &xij, l),
+                        d2[l],
+                    );
+                }
+            }
+            let mut s = [0.0; LANES];
+            for l in 0..LANES {
+                s[l] = keep(active[l], t[l] * (dw[l] / r[l]));
+            }
+            sp.add_scaled(&xij, &s);
+            if mu > 0.0 {
+                let mut c = [0.0; LANES];
+                for l in 0..LANES {
+                    let vol = if paper {
+                        0.5 * (mi / rho_i + mj[l] / rhoj[l])
+                    } else {
+                        mj[l] / rhoj[l]
+                    };
+                    let li = ki.lap(r[l]);
+                    let lap = if SINGLE {
+                        li
+                    } else {
+                        let (l0, l1) = (k[0].lap(r[l]), k[1].lap(r[l]));
+                        0.5 * (li + if small[l] { l1 } else { l0 })
+                    };
+                    // `v_j - v_i = -v_ij`.
+                    c[l] = keep(
+                        active[l],
+                        -viscosity::laplacian_coefficient(vol * visc[l], lap),
+                    );
+                }
+                sv.add_scaled(&vij, &c);
+            }
+        }
+        self.g + sp.total() + self.wall_terms(i, ki, rho0_i) + sv.total() * (mu / rho_i)
+    }
+}
+
+impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
+    ForcePass<'_, K, PERIODIC, SINGLE, MULTI>
+{
+    /// The wall terms of particle `i` (kernel `ki`, rest density `rho0_i`): pressure and
+    /// artificial viscosity against walls at rest, LANES pairs at a time.
+    #[inline(always)]
+    fn wall_terms(&self, i: usize, ki: &K, rho0_i: Real) -> Vec3 {
+        let (boundary, alpha, c0) = (self.boundary, self.alpha, self.c0);
+        let (xi, vi, rho_i) = (self.x[i], self.v[i], self.rho[i]);
+        let hi = ki.support();
+        let hi2 = hi * hi;
+        let rho0_i2 = rho0_i * rho0_i;
         // The wall term takes `p_i / rho_i^2` also in a multi-fluid scene.
         let pi_wall = if MULTI {
-            pressure[i] / (rho_i * rho_i)
+            self.pressure[i] / (rho_i * rho_i)
         } else {
-            pi
+            self.q[i]
         };
-        let mut acc_p = Vec3::ZERO;
-        let mut lap_v = Vec3::ZERO;
-        for &j in nb.of(i) {
-            let j = j as usize;
-            // One layer: both kernels are the same instance, so kernel values are shared.
-            let kj = if SINGLE { ki } else { &k[layer[j].index()] };
-            let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
-            let d2 = xij.length_squared();
-            // Out of range (superset lists with a skin): every term is exactly zero.
-            if outside_pair_support::<K, SINGLE>(ki, kj, hi2, d2) {
-                continue;
-            }
-            let r = d2.sqrt();
-            if r <= 0.0 {
-                continue;
-            }
-            let dwi = ki.dw_dr(r);
-            let dwj = if SINGLE { dwi } else { kj.dw_dr(r) };
-            // One layer: `0.5 (d + d)` is `d` exactly (doubling and halving are exact).
-            let dw = if SINGLE { dwi } else { 0.5 * (dwi + dwj) };
-            let grad = xij * (dw / r);
-            let m_pair = if MULTI {
-                inv_mi
-            } else if paper {
-                0.5 * (mi + mass[j])
-            } else {
-                mass[j]
-            };
-            let pj = q[j];
-            acc_p += pressure::pair(m_pair, pi, pj, grad);
-            if alpha > 0.0 {
-                let h = 0.25 * (hi + kj.support());
-                acc_p += viscosity::monaghan_pair(
-                    alpha,
-                    c0,
-                    h,
-                    mass[j],
-                    0.5 * (rho_i + rho[j]),
-                    vi - v[j],
-                    xij,
-                    r,
-                    grad,
+        let mut sp = LaneSum3::default();
+        for chunk in self.bnb.of(i).chunks(LANES) {
+            let mut xib = [[0.0; LANES]; 3];
+            let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
+            for (l, &b) in chunk.iter().enumerate() {
+                let b = b as usize;
+                put3(
+                    &mut xib,
+                    l,
+                    self.domain.separation_as::<PERIODIC>(xi, boundary.x[b]),
                 );
-            }
-            if mu > 0.0 {
-                let vol = if paper {
-                    0.5 * (mi / rho_i + mass[j] / rho[j])
-                } else {
-                    mass[j] / rho[j]
+                psi[l] = rho0_i * boundary.volume[b];
+                // Adami: eq 14 with the extrapolated wall pressure (wall density rho0).
+                // Akinci eq 10: `-Psi_b p_i/rho_i^2 gradW`, the gradient of the internal
+                // energy with the wall term in the density. (Pressure mirroring, `p_b = p_i`
+                // in eq 14, is neither: it grew round-off into a blow-up in a closed box,
+                // measured.)
+                pb[l] = match (self.adami, MULTI) {
+                    (true, false) => boundary.pressure[b] * self.inv_rho0_2,
+                    (true, true) => boundary.pressure[b] / rho0_i2,
+                    (false, _) => 0.0,
                 };
-                let li = ki.lap(r);
-                let lj = if SINGLE { li } else { kj.lap(r) };
-                let lap = if SINGLE { li } else { 0.5 * (li + lj) };
-                let vol = if MULTI {
-                    vol * table.pair_viscosity(material[i], material[j])
-                } else {
-                    vol
-                };
-                lap_v += viscosity::laplacian_pair(vol, v[j] - vi, lap);
             }
+            let mut s = [0.0; LANES];
+            for l in 0..LANES {
+                let d2 = norm2(&xib, l);
+                let r = d2.sqrt();
+                let active = (d2 < hi2) & (r > 0.0);
+                let mut t = pressure::coefficient(psi[l], pi_wall, pb[l]);
+                if alpha > 0.0 {
+                    let vx = vi.x * xib[0][l] + vi.y * xib[1][l] + vi.z * xib[2][l];
+                    t +=
+                        viscosity::monaghan_coefficient(alpha, c0, 0.5 * hi, psi[l], rho_i, vx, d2);
+                }
+                s[l] = keep(active, t * (ki.dw_dr(r) / r));
+            }
+            sp.add_scaled(&xib, &s);
         }
-        for &b in bnb.of(i) {
-            let b = b as usize;
-            let xib = domain.separation_as::<PERIODIC>(xi, boundary.x[b]);
-            let d2 = xib.length_squared();
-            if d2 >= hi2 {
-                continue;
-            }
-            let r = d2.sqrt();
-            if r <= 0.0 {
-                continue;
-            }
-            let grad = ki.grad(xib, r);
-            let psi = rho0_i * boundary.volume[b];
-            // Adami: eq 14 with the extrapolated wall pressure (wall density rho0).
-            // Akinci eq 10: `-Psi_b p_i/rho_i^2 gradW`, the gradient of the internal energy with
-            // the wall term in the density. (Pressure mirroring, `p_b = p_i` in eq 14, is
-            // neither: it grew round-off into a blow-up in a closed box, measured.)
-            let pb = match (adami, MULTI) {
-                (true, false) => boundary.pressure[b] * inv_rho0_2,
-                (true, true) => boundary.pressure[b] / rho0_i2,
-                (false, _) => 0.0,
-            };
-            acc_p += pressure::pair(psi, pi_wall, pb, grad);
-            if alpha > 0.0 {
-                acc_p +=
-                    viscosity::monaghan_pair(alpha, c0, 0.5 * hi, psi, rho_i, vi, xib, r, grad);
-            }
-        }
-        *a = g + acc_p + lap_v * (mu / rho_i);
-    });
+        sp.total()
+    }
 }
 
 /// Largest `|a|` (m/s^2), for the body-force time-step limit.

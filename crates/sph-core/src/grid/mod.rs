@@ -8,6 +8,7 @@
 //! are ordered by the Morton code of their cell ([`NeighborGrid::order`]); the particle store
 //! applies that order every few steps so neighbours sit close in memory.
 
+mod cell_lists;
 pub mod morton;
 mod neighbor_lists;
 
@@ -233,7 +234,12 @@ impl NeighborGrid {
     /// wrapped, without repeats).
     #[inline]
     pub fn stencil(&self, x: Vec3) -> Stencil {
-        let c = self.cell_of(x);
+        self.cell_stencil(self.cell_of(x))
+    }
+
+    /// [`NeighborGrid::stencil`] of the cell with integer coordinates `c`.
+    #[inline]
+    pub fn cell_stencil(&self, c: [u32; 3]) -> Stencil {
         if !self.domain.is_periodic() {
             let lo = c.map(|v| v.saturating_sub(1));
             let hi = [0, 1, 2].map(|k| (c[k] + 1).min(self.dims[k] - 1));
@@ -269,6 +275,20 @@ impl NeighborGrid {
             }
         }
         out
+    }
+
+    /// Linear indices of the non-empty cells, in Morton order (the order of their points in
+    /// [`NeighborGrid::order`]).
+    #[inline]
+    pub fn occupied(&self) -> &[u32] {
+        &self.occupied
+    }
+
+    /// Integer coordinates of the cell with linear index `cell`.
+    #[inline]
+    pub fn cell_coords(&self, cell: u32) -> [u32; 3] {
+        let [dx, dy, _] = self.dims;
+        [cell % dx, (cell / dx) % dy, cell / (dx * dy)]
     }
 
     /// The points of the cell with linear index `cell`, in grid order.

@@ -60,7 +60,7 @@ impl Compact {
 }
 
 /// Per-block results: list lengths and concatenated indices.
-type Block = (Vec<u32>, Vec<u32>);
+pub(super) type Block = (Vec<u32>, Vec<u32>);
 
 impl NeighborLists {
     /// Builds lists of `queries` against the points in `grid` (whose positions are `targets`).
@@ -182,6 +182,20 @@ impl NeighborLists {
         let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
         let identity = grid.order_is_identity();
         let order = grid.order();
+        if identity && n > 0 {
+            let parts = super::cell_lists::build_blocks::<PERIODIC>(
+                grid,
+                x,
+                class,
+                radius,
+                &r2,
+                single,
+                static_grid,
+                static_x,
+            );
+            let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
+            return (Self::assemble(n, fluid), Self::assemble(n, stat));
+        }
         let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|blk| {

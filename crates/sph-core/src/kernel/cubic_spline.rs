@@ -25,31 +25,27 @@ impl Kernel for CubicSpline {
         self.h
     }
 
+    // Both pieces are evaluated and one is selected (no branch), so that pair loops taken
+    // several pairs at a time (`crate::lanes`) vectorise; the selected value is the same.
     #[inline]
     fn w(&self, r: Real) -> Real {
         let q = r * self.inv_h;
-        if q <= 0.5 {
-            self.k * (6.0 * q * q * (q - 1.0) + 1.0)
-        } else if q < 1.0 {
-            let d = 1.0 - q;
-            2.0 * self.k * d * d * d
-        } else {
-            0.0
-        }
+        let d = 1.0 - q;
+        let inner = self.k * (6.0 * q * q * (q - 1.0) + 1.0);
+        let outer = 2.0 * self.k * d * d * d;
+        let w = if q <= 0.5 { inner } else { outer };
+        if q < 1.0 { w } else { 0.0 }
     }
 
     #[inline]
     fn dw_dr(&self, r: Real) -> Real {
         let q = r * self.inv_h;
         let kh = self.k * self.inv_h;
-        if q <= 0.5 {
-            kh * q * (18.0 * q - 12.0)
-        } else if q < 1.0 {
-            let d = 1.0 - q;
-            -6.0 * kh * d * d
-        } else {
-            0.0
-        }
+        let d = 1.0 - q;
+        let inner = kh * q * (18.0 * q - 12.0);
+        let outer = -6.0 * kh * d * d;
+        let dw = if q <= 0.5 { inner } else { outer };
+        if q < 1.0 { dw } else { 0.0 }
     }
 
     #[inline]

@@ -27,23 +27,20 @@ impl Kernel for WendlandC2 {
     #[inline]
     fn w(&self, r: Real) -> Real {
         let q = r * self.inv_h;
-        if q >= 1.0 {
-            return 0.0;
-        }
         let d = 1.0 - q;
         let d2 = d * d;
-        self.k * d2 * d2 * (1.0 + 4.0 * q)
+        // A select, not a branch (see `CubicSpline::w`).
+        let w = self.k * d2 * d2 * (1.0 + 4.0 * q);
+        if q < 1.0 { w } else { 0.0 }
     }
 
     /// `dW/dr = -20 q (1-q)^3 k / h`.
     #[inline]
     fn dw_dr(&self, r: Real) -> Real {
         let q = r * self.inv_h;
-        if q >= 1.0 {
-            return 0.0;
-        }
         let d = 1.0 - q;
-        -20.0 * self.k * self.inv_h * q * d * d * d
+        let dw = -20.0 * self.k * self.inv_h * q * d * d * d;
+        if q < 1.0 { dw } else { 0.0 }
     }
 
     #[inline]

@@ -1,0 +1,307 @@
+//! The walk of [`NeighborLists::build_with_static`](super::NeighborLists::build_with_static)
+//! one grid cell at a time, for points stored in grid order.
+//!
+//! The points of a cell share their stencil, so its candidates are gathered once, in visiting
+//! order, into structure-of-arrays buffers, and every point of the cell tests them [`LANES`] at
+//! a time: the distance test of a chunk is branch-free straight-line code the compiler turns
+//! into vector instructions, it yields a bit mask of the passing candidates, and only the set
+//! bits are written out, so the compaction costs per neighbour, not per candidate. The radius
+//! test, its floating-point operations and the visiting order are those of the per-point walk:
+//! the lists are the same, index for index. Each block runs through [`vectorised`] (AVX-512 or
+//! AVX2 where the CPU has them).
+
+use super::NeighborGrid;
+use super::neighbor_lists::Block;
+use crate::domain::Domain;
+use crate::math::{Real, Vec3};
+use crate::simd::{Vectorised, vectorised};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Candidates tested together (one bit each in a `u32` mask).
+const LANES: usize = 8;
+
+/// Points per parallel block, in whole cells; blocks are assembled in order, so the lists do
+/// not depend on the thread count.
+const BLOCK: usize = 512;
+
+/// The minimum image of [`Domain::separation`], per axis: `half` is `L / 2` along a periodic
+/// axis and infinite along the others.
+#[derive(Clone, Copy)]
+struct Image {
+    half: [Real; 3],
+    len: [Real; 3],
+}
+
+impl Image {
+    fn of(domain: &Domain) -> Self {
+        let l = domain.size();
+        Self {
+            half: [0, 1, 2].map(|k| {
+                if domain.periodic[k] {
+                    0.5 * l[k]
+                } else {
+                    Real::INFINITY
+                }
+            }),
+            len: l.to_array(),
+        }
+    }
+
+    /// Component `k` of the separation, from `d = xi - xj` as [`Domain::separation`] does it.
+    #[inline(always)]
+    fn wrap<const PERIODIC: bool>(&self, k: usize, d: Real) -> Real {
+        if !PERIODIC {
+            d
+        } else if d >= self.half[k] {
+            d - self.len[k]
+        } else if d <= -self.half[k] {
+            d + self.len[k]
+        } else {
+            d
+        }
+    }
+}
+
+/// The candidates of one stencil in visiting order, padded to a multiple of [`LANES`] with
+/// points at infinity (which pass no radius test).
+#[derive(Default)]
+struct Candidates {
+    x: Vec<Real>,
+    y: Vec<Real>,
+    z: Vec<Real>,
+    index: Vec<u32>,
+    /// Squared pair radius `max(r_i, r_j)^2` of each candidate, for a query of radius class
+    /// 0 and 1 (filled for two-class lists only).
+    r2: [Vec<Real>; 2],
+}
+
+impl Candidates {
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.index.clear();
+        self.r2.iter_mut().for_each(Vec::clear);
+    }
+
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    #[inline(always)]
+    fn push(&mut self, j: u32, p: Vec3) {
+        self.x.push(p.x);
+        self.y.push(p.y);
+        self.z.push(p.z);
+        self.index.push(j);
+    }
+
+    /// Appends the points `span` of `x` (a cell of a grid-ordered store).
+    #[inline(always)]
+    fn push_span(&mut self, x: &[Vec3], span: Range<usize>) {
+        let p = &x[span.clone()];
+        self.x.extend(p.iter().map(|p| p.x));
+        self.y.extend(p.iter().map(|p| p.y));
+        self.z.extend(p.iter().map(|p| p.z));
+        self.index.extend(span.map(|j| j as u32));
+    }
+
+    /// Appends the points `points` of `x`.
+    #[inline(always)]
+    fn push_points(&mut self, x: &[Vec3], points: &[u32]) {
+        self.x.extend(points.iter().map(|&j| x[j as usize].x));
+        self.y.extend(points.iter().map(|&j| x[j as usize].y));
+        self.z.extend(points.iter().map(|&j| x[j as usize].z));
+        self.index.extend_from_slice(points);
+    }
+
+    #[inline(always)]
+    fn pad(&mut self) {
+        while !self.len().is_multiple_of(LANES) {
+            self.push(u32::MAX, Vec3::splat(Real::INFINITY));
+            for r2 in &mut self.r2 {
+                if !r2.is_empty() {
+                    r2.push(0.0);
+                }
+            }
+        }
+    }
+
+    /// Appends to `out` the candidates `j` with `|x_i - x_j|^2 < lim(k)` (`k` the position of
+    /// `j` in the buffers), except the one at position `skip`, in buffer order.
+    ///
+    /// Two loops: the first writes a pass flag (0 or 1) per candidate into `keep` and is one
+    /// straight-line body over contiguous arrays, which vectorises; the second reads the
+    /// flags eight at a time as one `u64` and lists the candidates of its set bytes.
+    #[inline(always)]
+    fn select<const PERIODIC: bool>(
+        &self,
+        xi: Vec3,
+        image: &Image,
+        lim: impl Fn(usize) -> Real,
+        skip: usize,
+        keep: &mut Vec<u8>,
+        out: &mut Vec<u32>,
+    ) {
+        keep.clear();
+        keep.resize(self.len(), 0);
+        let coords = self.x.iter().zip(&self.y).zip(&self.z);
+        for (k, (flag, ((&x, &y), &z))) in keep.iter_mut().zip(coords).enumerate() {
+            let dx = image.wrap::<PERIODIC>(0, xi.x - x);
+            let dy = image.wrap::<PERIODIC>(1, xi.y - y);
+            let dz = image.wrap::<PERIODIC>(2, xi.z - z);
+            // `Vec3::length_squared`'s order: (x x + y y) + z z.
+            let d2 = dx * dx + dy * dy + dz * dz;
+            *flag = u8::from(d2 < lim(k));
+        }
+        if let Some(flag) = keep.get_mut(skip) {
+            *flag = 0;
+        }
+        for (c, flags) in keep.chunks_exact(LANES).enumerate() {
+            let mut bits = u64::from_le_bytes(flags.try_into().unwrap());
+            while bits != 0 {
+                let lane = (bits.trailing_zeros() / 8) as usize;
+                out.push(self.index[c * LANES + lane]);
+                bits &= bits - 1;
+            }
+        }
+    }
+}
+
+/// What every block of [`build_blocks`] reads.
+struct Walk<'a, F> {
+    grid: &'a NeighborGrid,
+    x: &'a [Vec3],
+    class: F,
+    radius: &'a [Real],
+    r2: &'a [Real],
+    single: bool,
+    static_grid: &'a NeighborGrid,
+    static_x: &'a [Vec3],
+    image: Image,
+}
+
+impl<F: Fn(usize) -> usize> Walk<'_, F> {
+    /// The fluid and static lists of the points of `cells` (consecutive in Morton order).
+    #[inline(always)]
+    fn block<const PERIODIC: bool>(&self, cells: &[u32]) -> (Block, Block) {
+        let (grid, x, class, r2) = (self.grid, self.x, &self.class, self.r2);
+        let nc = self.radius.len();
+        let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
+        let mut counts = Vec::with_capacity(n.len());
+        let mut idx = Vec::with_capacity(n.len() * 40);
+        let mut scounts = Vec::with_capacity(n.len());
+        let mut sidx = Vec::with_capacity(n.len() * 8);
+        let (mut fluid, mut wall) = (Candidates::default(), Candidates::default());
+        let mut keep = Vec::new();
+        for &cell in cells {
+            let span = grid.cell_span(cell);
+            fluid.clear();
+            wall.clear();
+            let mut own = 0;
+            for &c in grid.cell_stencil(grid.cell_coords(cell)).cells() {
+                if c == cell {
+                    own = fluid.len();
+                }
+                let from = fluid.len();
+                fluid.push_span(x, grid.cell_span(c));
+                if !self.single {
+                    for a in 0..nc {
+                        let row = &r2[a * nc..(a + 1) * nc];
+                        let lims = fluid.index[from..].iter().map(|&j| row[class(j as usize)]);
+                        fluid.r2[a].extend(lims);
+                    }
+                }
+                wall.push_points(self.static_x, self.static_grid.cell_points(c));
+            }
+            fluid.pad();
+            wall.pad();
+            let keep = &mut keep;
+            for i in span.clone() {
+                let xi = x[i];
+                let ci = class(i);
+                let ri = self.radius[ci].max(0.0);
+                let skip = own + (i - span.start);
+                let before = idx.len();
+                let image = &self.image;
+                if self.single {
+                    let lim = r2[ci * nc];
+                    fluid.select::<PERIODIC>(xi, image, |_| lim, skip, keep, &mut idx);
+                } else {
+                    let lims = &fluid.r2[ci];
+                    fluid.select::<PERIODIC>(xi, image, |k| lims[k], skip, keep, &mut idx);
+                }
+                counts.push((idx.len() - before) as u32);
+                let before = sidx.len();
+                wall.select::<PERIODIC>(xi, image, |_| ri * ri, usize::MAX, keep, &mut sidx);
+                scounts.push((sidx.len() - before) as u32);
+            }
+        }
+        ((counts, idx), (scounts, sidx))
+    }
+}
+
+/// One block of [`Walk::block`], as vectorised work.
+struct BlockTask<'w, 'a, F, const PERIODIC: bool>(&'w Walk<'a, F>, &'w [u32]);
+
+impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for BlockTask<'_, '_, F, PERIODIC> {
+    type Output = (Block, Block);
+    #[inline(always)]
+    fn run(self) -> (Block, Block) {
+        self.0.block::<PERIODIC>(self.1)
+    }
+}
+
+/// The per-block fluid and static lists of `build_with_static` for a grid-ordered store
+/// (`grid.order_is_identity()`), in block order. `r2` is the `nc x nc` table of squared pair
+/// radii, `single` whether all classes have one radius.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn build_blocks<const PERIODIC: bool>(
+    grid: &NeighborGrid,
+    x: &[Vec3],
+    class: impl Fn(usize) -> usize + Sync,
+    radius: &[Real],
+    r2: &[Real],
+    single: bool,
+    static_grid: &NeighborGrid,
+    static_x: &[Vec3],
+) -> Vec<(Block, Block)> {
+    debug_assert!(grid.order_is_identity());
+    let walk = Walk {
+        grid,
+        x,
+        class,
+        radius,
+        r2,
+        single,
+        static_grid,
+        static_x,
+        image: Image::of(grid.domain()),
+    };
+    // Blocks of whole cells, cut after BLOCK points: cells in Morton order hold consecutive
+    // point ranges, so the blocks in order list the points 0..n in order.
+    let occupied = grid.occupied();
+    let mut cuts = vec![0usize];
+    let mut points = 0;
+    for (k, &c) in occupied.iter().enumerate() {
+        points += grid.cell_span(c).len();
+        if points >= BLOCK {
+            cuts.push(k + 1);
+            points = 0;
+        }
+    }
+    if *cuts.last().unwrap() != occupied.len() {
+        cuts.push(occupied.len());
+    }
+    cuts.par_windows(2)
+        .map(|w| {
+            vectorised(BlockTask::<'_, '_, _, PERIODIC>(
+                &walk,
+                &occupied[w[0]..w[1]],
+            ))
+        })
+        .collect()
+}
