@@ -66,8 +66,9 @@ pub struct Simulation {
     pub(crate) boundary: Boundary,
     grid: NeighborGrid,
     boundary_grid: NeighborGrid,
-    /// The cell width `grid` and `boundary_grid` were built with (see `fit_grid_to_layers`).
-    grid_cell: Real,
+    /// The cell width and search radius `grid` and `boundary_grid` were built with (see
+    /// `fit_grid_to_layers`).
+    grid_cell: (Real, Real),
     neighbors: NeighborLists,
     boundary_neighbors: NeighborLists,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
@@ -115,7 +116,7 @@ impl Simulation {
             boundary,
             grid,
             boundary_grid,
-            grid_cell: layers.max_support(),
+            grid_cell: (layers.max_support(), layers.max_support()),
             neighbors: NeighborLists::default(),
             boundary_neighbors: NeighborLists::default(),
             wall_to_fluid: NeighborLists::default(),
@@ -190,13 +191,13 @@ impl Simulation {
         }
         let cell = self.layers.max_support() + skin;
         let grid = NeighborGrid::new(self.params.domain, cell)?;
-        self.set_grid(grid, cell);
+        self.set_grid(grid, (cell, cell));
         self.skin = skin;
         self.verlet = None;
         Ok(())
     }
 
-    fn set_grid(&mut self, grid: NeighborGrid, cell: Real) {
+    fn set_grid(&mut self, grid: NeighborGrid, cell: (Real, Real)) {
         let mut boundary_grid = grid.clone();
         boundary_grid.update(&self.boundary.x);
         self.grid = grid;
@@ -204,29 +205,32 @@ impl Simulation {
         self.grid_cell = cell;
     }
 
-    /// Cells as wide as the largest support of the layers *present* (plus the skin): when
-    /// every particle is Small (a fully refined region, or a scene of Small particles) cells
-    /// of the Large support would hold `n` times the candidates a Small particle needs
-    /// (measured on the adaptive dam break, all split, n = 8: 47 ms against 4.5 ms per search
-    /// at the same count). Changes only when a layer appears or disappears; if the finer grid
-    /// would have too many cells, the full-support one (validated at build) stays.
+    /// Cells as wide as the *smallest* support of the layers present (plus the skin), with a
+    /// stencil that reaches the largest: when every particle is Small (a fully refined
+    /// region, or a scene of Small particles), or most are, cells of the Large support would
+    /// hold `n` times the candidates a Small particle needs (measured on the adaptive dam
+    /// break, all split, n = 8: 47 ms against 4.5 ms per search at the same count). With both
+    /// layers present the cells have the Small support and a 5x5x5 stencil
+    /// ([`NeighborGrid::with_radius`]); a Small query visits only the Large points of the
+    /// outer ring. Changes only when a layer appears or disappears; if the finer grid would
+    /// have too many cells, the full-support one (validated at build) stays.
     fn fit_grid_to_layers(&mut self) {
         let support = self.layers.support;
-        let h = match self.particles.count_per_layer() {
-            [_, 0] => support[0],
-            [0, _] => support[1],
-            _ => self.layers.max_support(),
+        let (h, radius) = match self.particles.count_per_layer() {
+            [_, 0] => (support[0], support[0]),
+            [0, _] => (support[1], support[1]),
+            _ => (support[0].min(support[1]), self.layers.max_support()),
         };
         let full = self.layers.max_support() + self.skin;
-        let want = h + self.skin;
+        let want = (h + self.skin, radius + self.skin);
         if want == self.grid_cell {
             return;
         }
-        let (grid, cell) = match NeighborGrid::new(self.params.domain, want) {
+        let (grid, cell) = match NeighborGrid::with_radius(self.params.domain, want.0, want.1) {
             Ok(g) => (g, want),
             Err(_) => (
                 NeighborGrid::new(self.params.domain, full).expect("validated at build"),
-                full,
+                (full, full),
             ),
         };
         if cell != self.grid_cell {

@@ -27,6 +27,9 @@ struct Row {
     peak: usize,
     seconds: f64,
     error: Real,
+    steps: u64,
+    /// Per-pass (name, total ms).
+    passes: Vec<(&'static str, f64)>,
 }
 
 fn run(name: &'static str, mut sim: Simulation, t_max: Real, reference: &Table) -> Row {
@@ -47,6 +50,13 @@ fn run(name: &'static str, mut sim: Simulation, t_max: Real, reference: &Table) 
         peak,
         seconds: t.elapsed().as_secs_f64(),
         error: surge_error(&history, reference, t_max).expect("reference columns"),
+        steps: sim.step_count(),
+        passes: sim
+            .timings()
+            .entries()
+            .iter()
+            .map(|e| (e.name, e.total.as_secs_f64() * 1e3))
+            .collect(),
     }
 }
 
@@ -97,6 +107,12 @@ fn main() {
             r.seconds,
             100.0 * r.error
         );
+    }
+    for r in &rows {
+        println!("\n{}: {} steps, ms per step by pass", r.name, r.steps);
+        for (name, ms) in &r.passes {
+            println!("  {name:<24} {:>9.3}", ms / r.steps.max(1) as f64);
+        }
     }
     let (fine, adaptive) = (&rows[1], &rows[2]);
     println!(

@@ -71,9 +71,9 @@ struct Candidates {
     y: Vec<Real>,
     z: Vec<Real>,
     index: Vec<u32>,
-    /// Squared pair radius `max(r_i, r_j)^2` of each candidate, for a query of radius class
-    /// 0 and 1 (filled for two-class lists only).
-    r2: [Vec<Real>; 2],
+    /// Squared pair radius `max(r_i, r_j)^2` of each candidate for the query class the
+    /// buffer serves (filled for two-class lists only).
+    r2: Vec<Real>,
 }
 
 impl Candidates {
@@ -83,7 +83,7 @@ impl Candidates {
         self.y.clear();
         self.z.clear();
         self.index.clear();
-        self.r2.iter_mut().for_each(Vec::clear);
+        self.r2.clear();
     }
 
     #[inline(always)]
@@ -109,6 +109,14 @@ impl Candidates {
         self.index.extend(span.map(|j| j as u32));
     }
 
+    /// Appends the points `span` of `x` for which `keep(j)`.
+    #[inline(always)]
+    fn push_span_if(&mut self, x: &[Vec3], span: Range<usize>, keep: impl Fn(usize) -> bool) {
+        for j in span.filter(|&j| keep(j)) {
+            self.push(j as u32, x[j]);
+        }
+    }
+
     /// Appends the points `points` of `x`.
     #[inline(always)]
     fn push_points(&mut self, x: &[Vec3], points: &[u32]) {
@@ -121,12 +129,10 @@ impl Candidates {
     #[inline(always)]
     fn pad(&mut self) {
         while !self.len().is_multiple_of(LANES) {
-            self.push(u32::MAX, Vec3::splat(Real::INFINITY));
-            for r2 in &mut self.r2 {
-                if !r2.is_empty() {
-                    r2.push(0.0);
-                }
+            if !self.r2.is_empty() {
+                self.r2.push(0.0);
             }
+            self.push(u32::MAX, Vec3::splat(Real::INFINITY));
         }
     }
 
@@ -182,10 +188,19 @@ struct Walk<'a, F> {
     static_grid: &'a NeighborGrid,
     static_x: &'a [Vec3],
     image: Image,
+    /// `reach[a][b]`: the farthest ring of the stencil ([`super::Stencil::rings`]) where a
+    /// point of class `b` can be a neighbour of a query of class `a`; `reach[a][nc]` the same
+    /// for a static point, `reach[a][nc + 1]` the farthest over all classes.
+    reach: [[u8; 4]; 2],
 }
 
 impl<F: Fn(usize) -> usize> Walk<'_, F> {
     /// The fluid and static lists of the points of `cells` (consecutive in Morton order).
+    ///
+    /// A query of class `a` gets one candidate buffer per cell: the points of the stencil's
+    /// cells in visiting order, each kept if its ring is within `reach[a][its class]` (a
+    /// point farther away cannot pass the radius test). On a one-class grid (reach 1)
+    /// every point is kept.
     #[inline(always)]
     fn block<const PERIODIC: bool>(&self, cells: &[u32]) -> (Block, Block) {
         let (grid, x, class, r2) = (self.grid, self.x, &self.class, self.r2);
@@ -195,48 +210,62 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         let mut idx = Vec::with_capacity(n.len() * 40);
         let mut scounts = Vec::with_capacity(n.len());
         let mut sidx = Vec::with_capacity(n.len() * 8);
-        let (mut fluid, mut wall) = (Candidates::default(), Candidates::default());
+        let mut fluid: [Candidates; 2] = Default::default();
+        let mut wall: [Candidates; 2] = Default::default();
         let mut keep = Vec::new();
         for &cell in cells {
             let span = grid.cell_span(cell);
-            fluid.clear();
-            wall.clear();
-            let mut own = 0;
-            for &c in grid.cell_stencil(grid.cell_coords(cell)).cells() {
-                if c == cell {
-                    own = fluid.len();
+            let stencil = grid.cell_stencil(grid.cell_coords(cell));
+            let mut own = [0; 2];
+            for a in 0..nc {
+                if !span.clone().any(|i| class(i) == a) {
+                    continue;
                 }
-                let from = fluid.len();
-                fluid.push_span(x, grid.cell_span(c));
-                if !self.single {
-                    for a in 0..nc {
+                let (f, w, reach) = (&mut fluid[a], &mut wall[a], &self.reach[a]);
+                f.clear();
+                w.clear();
+                for (&c, &ring) in stencil.cells().iter().zip(stencil.rings()) {
+                    if ring == 0 {
+                        own[a] = f.len();
+                    }
+                    let from = f.len();
+                    if ring <= reach[..nc].iter().copied().min().unwrap_or(0) {
+                        f.push_span(x, grid.cell_span(c));
+                    } else if ring <= reach[nc + 1] {
+                        f.push_span_if(x, grid.cell_span(c), |j| ring <= reach[class(j)]);
+                    }
+                    if !self.single {
                         let row = &r2[a * nc..(a + 1) * nc];
-                        let lims = fluid.index[from..].iter().map(|&j| row[class(j as usize)]);
-                        fluid.r2[a].extend(lims);
+                        let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
+                        f.r2.extend(lims);
+                    }
+                    if ring <= reach[nc] {
+                        w.push_points(self.static_x, self.static_grid.cell_points(c));
                     }
                 }
-                wall.push_points(self.static_x, self.static_grid.cell_points(c));
+                f.pad();
+                w.pad();
             }
-            fluid.pad();
-            wall.pad();
             let keep = &mut keep;
             for i in span.clone() {
                 let xi = x[i];
                 let ci = class(i);
                 let ri = self.radius[ci].max(0.0);
-                let skip = own + (i - span.start);
+                let skip = own[ci] + (i - span.start);
                 let before = idx.len();
                 let image = &self.image;
+                let f = &fluid[ci];
                 if self.single {
                     let lim = r2[ci * nc];
-                    fluid.select::<PERIODIC>(xi, image, |_| lim, skip, keep, &mut idx);
+                    f.select::<PERIODIC>(xi, image, |_| lim, skip, keep, &mut idx);
                 } else {
-                    let lims = &fluid.r2[ci];
-                    fluid.select::<PERIODIC>(xi, image, |k| lims[k], skip, keep, &mut idx);
+                    let lims = &f.r2;
+                    f.select::<PERIODIC>(xi, image, |k| lims[k], skip, keep, &mut idx);
                 }
                 counts.push((idx.len() - before) as u32);
                 let before = sidx.len();
-                wall.select::<PERIODIC>(xi, image, |_| ri * ri, usize::MAX, keep, &mut sidx);
+                let w = &wall[ci];
+                w.select::<PERIODIC>(xi, image, |_| ri * ri, usize::MAX, keep, &mut sidx);
                 scounts.push((sidx.len() - before) as u32);
             }
         }
@@ -270,6 +299,25 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
     static_x: &[Vec3],
 ) -> Vec<(Block, Block)> {
     debug_assert!(grid.order_is_identity());
+    debug_assert!(radius.len() <= 2);
+    let nc = radius.len();
+    // Ring `o` can hold a neighbour at radius `r` only if `(o - 1) e < r` (`e` the cell edge).
+    let edge = grid.min_cell_edge();
+    let ring_reach = |r: Real| {
+        (0..=super::MAX_REACH as u8)
+            .filter(|&o| o == 0 || (o - 1) as Real * edge < r)
+            .max()
+            .unwrap_or(0)
+    };
+    let mut reach = [[0u8; 4]; 2];
+    for a in 0..nc {
+        let ra = radius[a].max(0.0);
+        for b in 0..nc {
+            reach[a][b] = ring_reach(ra.max(radius[b]));
+        }
+        reach[a][nc] = ring_reach(ra);
+        reach[a][nc + 1] = reach[a][..=nc].iter().copied().max().unwrap_or(0);
+    }
     let walk = Walk {
         grid,
         x,
@@ -280,6 +328,7 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         static_grid,
         static_x,
         image: Image::of(grid.domain()),
+        reach,
     };
     // Blocks of whole cells, cut after BLOCK points: cells in Morton order hold consecutive
     // point ranges, so the blocks in order list the points 0..n in order.

@@ -4,7 +4,8 @@
 //! [`Domain`] only.
 //!
 //! Cells have an edge of at least the largest search radius, so a query visits the 3x3x3 block
-//! of cells around its own (fewer along a periodic axis with fewer than three cells). Particles
+//! of cells around its own (fewer along a periodic axis with fewer than three cells); a grid
+//! built [`NeighborGrid::with_radius`] has smaller cells and a 5x5x5 stencil. Particles
 //! are ordered by the Morton code of their cell ([`NeighborGrid::order`]); the particle store
 //! applies that order every few steps so neighbours sit close in memory.
 
@@ -21,6 +22,13 @@ use rayon::prelude::*;
 /// Largest number of cells a grid may have (dense cell table of 8 bytes per cell).
 pub const MAX_CELLS: u64 = 1 << 27;
 
+/// Largest reach of a stencil ([`NeighborGrid::with_radius`]): 5x5x5 cells.
+pub const MAX_REACH: u32 = 2;
+
+/// Cells in the largest stencil.
+const MAX_STENCIL: usize =
+    ((2 * MAX_REACH + 1) * (2 * MAX_REACH + 1) * (2 * MAX_REACH + 1)) as usize;
+
 /// A uniform grid over a [`Domain`], rebuilt from positions with [`NeighborGrid::update`].
 #[derive(Clone, Debug)]
 pub struct NeighborGrid {
@@ -28,6 +36,8 @@ pub struct NeighborGrid {
     origin: Vec3,
     inv_cell: Vec3,
     dims: [u32; 3],
+    /// Cells a query reaches along each axis: the stencil is `(2 reach + 1)^3` cells.
+    reach: u32,
     /// Whether `order` is the identity (the points were reordered by it since the last update).
     identity: bool,
     /// Point indices sorted by (Morton code of their cell, index): within a cell, points are
@@ -73,19 +83,31 @@ pub enum GridError {
 }
 
 impl NeighborGrid {
-    /// A grid over `domain` whose cells are at least `cell` wide.
+    /// A grid over `domain` whose cells are at least `cell` wide, for search radii up to
+    /// `cell` (a 3x3x3 stencil).
     pub fn new(domain: Domain, cell: Real) -> Result<Self, GridError> {
+        Self::with_radius(domain, cell, cell)
+    }
+
+    /// A grid with cells at least `cell` wide for search radii up to `radius >= cell`: a query
+    /// reaches `ceil(radius / cell)` cells along each axis (at most [`MAX_REACH`]). Cells of
+    /// the smaller of two supports keep the candidates of the many small-support queries of a
+    /// two-scale scene few, at the price of a wider stencil for the large-support ones.
+    pub fn with_radius(domain: Domain, cell: Real, radius: Real) -> Result<Self, GridError> {
+        let radius = radius.max(cell);
+        let reach = ((radius / cell).ceil() as u32).clamp(1, MAX_REACH);
+        let cell = cell.max(radius / reach as Real);
         let size = domain.size();
         let mut dims = [1u32; 3];
         let mut inv_cell = Vec3::ZERO;
         let mut total: u64 = 1;
         for k in 0..3 {
             if domain.periodic[k] {
-                if size[k] < 2.0 * cell {
+                if size[k] < 2.0 * radius {
                     return Err(GridError::PeriodicTooShort {
                         axis: k,
                         length: size[k],
-                        min: 2.0 * cell,
+                        min: 2.0 * radius,
                     });
                 }
                 let n = (size[k] / cell).floor().max(1.0);
@@ -115,6 +137,7 @@ impl NeighborGrid {
             origin: domain.min,
             inv_cell,
             dims,
+            reach,
             identity: false,
             order: Vec::new(),
             cells: vec![(0, 0); total as usize],
@@ -131,6 +154,17 @@ impl NeighborGrid {
     /// Cells per axis.
     pub fn dims(&self) -> [u32; 3] {
         self.dims
+    }
+
+    /// Cells a query reaches along each axis ([`NeighborGrid::with_radius`]).
+    pub fn reach(&self) -> u32 {
+        self.reach
+    }
+
+    /// The smallest cell edge (m): two points whose cells are `o` apart (the largest of the
+    /// three axis distances, [`Stencil::rings`]) are at least `(o - 1)` edges apart.
+    pub fn min_cell_edge(&self) -> Real {
+        1.0 / self.inv_cell.max_element()
     }
 
     /// Integer cell of a position, clamped into the grid.
@@ -230,8 +264,8 @@ impl NeighborGrid {
     }
 
     /// The linear indices of the cells around position `x`, in the visiting order of
-    /// [`NeighborGrid::for_each_candidate`] (z-major; along a periodic axis `c-1, c, c+1`
-    /// wrapped, without repeats).
+    /// [`NeighborGrid::for_each_candidate`] (z-major; along a periodic axis
+    /// `c - reach ..= c + reach` wrapped, without repeats).
     #[inline]
     pub fn stencil(&self, x: Vec3) -> Stencil {
         self.cell_stencil(self.cell_of(x))
@@ -240,36 +274,20 @@ impl NeighborGrid {
     /// [`NeighborGrid::stencil`] of the cell with integer coordinates `c`.
     #[inline]
     pub fn cell_stencil(&self, c: [u32; 3]) -> Stencil {
-        if !self.domain.is_periodic() {
-            let lo = c.map(|v| v.saturating_sub(1));
-            let hi = [0, 1, 2].map(|k| (c[k] + 1).min(self.dims[k] - 1));
-            let mut out = Stencil {
-                cells: [0; 27],
-                len: 0,
-            };
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    let row = self.dims[0] * (y + self.dims[1] * z);
-                    for xc in lo[0]..=hi[0] {
-                        out.cells[out.len] = row + xc;
-                        out.len += 1;
-                    }
-                }
-            }
-            return out;
-        }
         let (nz, cz) = self.axis_stencil(c, 2);
         let (ny, cy) = self.axis_stencil(c, 1);
         let (nx, cx) = self.axis_stencil(c, 0);
         let mut out = Stencil {
-            cells: [0; 27],
+            cells: [0; MAX_STENCIL],
+            ring: [0; MAX_STENCIL],
             len: 0,
         };
-        for &z in &cz[..nz] {
-            for &y in &cy[..ny] {
+        for &(z, rz) in &cz[..nz] {
+            for &(y, ry) in &cy[..ny] {
                 let row = self.dims[0] * (y + self.dims[1] * z);
-                for &xc in &cx[..nx] {
+                for &(xc, rx) in &cx[..nx] {
                     out.cells[out.len] = row + xc;
+                    out.ring[out.len] = rx.max(ry).max(rz);
                     out.len += 1;
                 }
             }
@@ -327,8 +345,8 @@ impl NeighborGrid {
         for k in (0..3).rev() {
             let d = self.dims[k];
             let p = if self.domain.periodic[k] {
-                // Position in the wrapped list c-1, c, c+1 (d >= 2 on a periodic axis).
-                (cell[k] + d + 1 - query[k]) % d
+                // Position in the wrapped list c - reach ..= c + reach (first occurrence).
+                (cell[k] + d * self.reach + self.reach - query[k]) % d
             } else {
                 cell[k]
             };
@@ -337,26 +355,32 @@ impl NeighborGrid {
         key
     }
 
-    /// The distinct neighbouring coordinates of cell `c` along axis `k`.
+    /// The distinct coordinates within `reach` of cell `c` along axis `k`, in visiting order
+    /// (`c - reach ..= c + reach`, wrapped along a periodic axis without repeats), each with
+    /// its distance in cells from `c` (the nearer way round a periodic axis).
     #[inline]
-    fn axis_stencil(&self, c: [u32; 3], k: usize) -> (usize, [u32; 3]) {
-        let d = self.dims[k];
-        let ck = c[k];
-        let mut out = [0u32; 3];
+    fn axis_stencil(&self, c: [u32; 3], k: usize) -> (usize, [(u32, u8); 5]) {
+        let (d, ck, r) = (self.dims[k], c[k], self.reach);
+        let mut out = [(0u32, 0u8); 5];
         let mut n = 0;
         if self.domain.periodic[k] {
-            for off in [d - 1, 0, 1] {
-                let v = (ck + off) % d;
-                if !out[..n].contains(&v) {
-                    out[n] = v;
-                    n += 1;
+            for off in 0..=2 * r {
+                // c + off - reach, wrapped.
+                let v = (ck + off + r * d - r) % d;
+                let ring = off.abs_diff(r) as u8;
+                // A cell reached twice (an axis of fewer than 2 reach + 1 cells) keeps its
+                // first place and its nearer distance.
+                match out[..n].iter_mut().find(|(u, _)| *u == v) {
+                    Some(seen) => seen.1 = seen.1.min(ring),
+                    None => {
+                        out[n] = (v, ring);
+                        n += 1;
+                    }
                 }
             }
         } else {
-            let lo = ck.saturating_sub(1);
-            let hi = (ck + 1).min(d - 1);
-            for v in lo..=hi {
-                out[n] = v;
+            for v in ck.saturating_sub(r)..=(ck + r).min(d - 1) {
+                out[n] = (v, v.abs_diff(ck) as u8);
                 n += 1;
             }
         }
@@ -373,7 +397,8 @@ impl NeighborGrid {
 /// The cells around a position, from [`NeighborGrid::stencil`].
 #[derive(Clone, Copy, Debug)]
 pub struct Stencil {
-    cells: [u32; 27],
+    cells: [u32; MAX_STENCIL],
+    ring: [u8; MAX_STENCIL],
     len: usize,
 }
 
@@ -382,5 +407,12 @@ impl Stencil {
     #[inline]
     pub fn cells(&self) -> &[u32] {
         &self.cells[..self.len]
+    }
+
+    /// For each cell of [`Stencil::cells`], its distance in cells from the query's cell (the
+    /// largest of the three axis distances, 0 for the query's own cell).
+    #[inline]
+    pub fn rings(&self) -> &[u8] {
+        &self.ring[..self.len]
     }
 }

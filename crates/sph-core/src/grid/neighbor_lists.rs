@@ -574,15 +574,25 @@ mod tests {
     use super::super::GridError;
 
     /// `build_with_static` and `transpose` give exactly the lists (contents and order) of
-    /// separate `build` calls, with two radius classes, periodic or not.
-    fn check_fused(domain: Domain, seed: u64) {
+    /// separate `build` calls, with two radius classes, periodic or not, on a grid of cells
+    /// `cell` wide for radii up to the larger radius; with `sorted`, the points are first put
+    /// in grid order, so `build_with_static` takes the cell-by-cell walk of `cell_lists`.
+    fn check_fused(domain: Domain, seed: u64, cell: Real, sorted: bool) {
         let mut rng = Rng(seed);
-        let x: Vec<Vec3> = (0..900).map(|_| rng.vec(domain.min, domain.max)).collect();
+        let mut x: Vec<Vec3> = (0..900).map(|_| rng.vec(domain.min, domain.max)).collect();
         let s: Vec<Vec3> = (0..700).map(|_| rng.vec(domain.min, domain.max)).collect();
         let radius = [0.08, 0.08 / 3f64.cbrt()];
-        let class = |i: usize| usize::from(i % 3 == 1);
-        let mut grid = NeighborGrid::new(domain, 0.08).unwrap();
+        let mut cls: Vec<usize> = (0..x.len()).map(|i| usize::from(i % 3 == 1)).collect();
+        let mut grid = NeighborGrid::with_radius(domain, cell, 0.08).unwrap();
         grid.update(&x);
+        if sorted {
+            let order = grid.order().to_vec();
+            x = order.iter().map(|&i| x[i as usize]).collect();
+            cls = order.iter().map(|&i| cls[i as usize]).collect();
+            grid.update(&x);
+            assert!(grid.order_is_identity());
+        }
+        let class = |i: usize| cls[i];
         let mut sgrid = grid.clone();
         sgrid.update(&s);
         let (f, b) = NeighborLists::build_with_static(&grid, &x, class, &radius, &sgrid, &s);
@@ -590,11 +600,26 @@ mod tests {
         let f0 = NeighborLists::build(&grid, &x, rf, &x, rf, true);
         let b0 = NeighborLists::build(&sgrid, &x, rf, &s, |_| 0.0, false);
         let w0 = NeighborLists::build(&grid, &s, |_| 0.0, &x, rf, false);
-        assert_eq!((&f.offsets, &f.indices), (&f0.offsets, &f0.indices));
-        assert_eq!((&b.offsets, &b.indices), (&b0.offsets, &b0.indices));
         let w = b.transpose(s.len(), &grid, &x, &s);
-        assert_eq!((&w.offsets, &w.indices), (&w0.offsets, &w0.indices));
+        for (what, got, want) in [("fluid", &f, &f0), ("static", &b, &b0), ("wall", &w, &w0)] {
+            assert_eq!(got.len(), want.len());
+            for i in 0..got.len() {
+                assert_eq!(
+                    got.of(i),
+                    want.of(i),
+                    "{what} list {i}, cell {cell}, sorted {sorted}"
+                );
+            }
+        }
         assert!(w.pair_count() > 1000);
+        // And the sets are the brute-force ones.
+        let r: Vec<Real> = (0..x.len()).map(rf).collect();
+        let oracle = brute(&domain, &x, &r);
+        for (i, want) in oracle.iter().enumerate() {
+            let mut got = f.of(i).to_vec();
+            got.sort();
+            assert_eq!(&got, want, "point {i}");
+        }
     }
 
     /// Lists built with a skin, after the points moved by less than half of it, filter to the
@@ -639,10 +664,30 @@ mod tests {
 
     #[test]
     fn fused_and_transposed_lists_equal_separate_builds() {
-        check_fused(Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3)), 3);
-        check_fused(
-            Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.17, 0.3)).with_periodic([true, true, false]),
-            4,
-        );
+        let open = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3));
+        let slab =
+            Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.17, 0.3)).with_periodic([true, true, false]);
+        for sorted in [false, true] {
+            check_fused(open, 3, 0.08, sorted);
+            check_fused(slab, 4, 0.08, sorted);
+            // Cells of the small radius, a 5x5x5 stencil (two-scale grids of `Simulation`).
+            let small = 0.08 / 3f64.cbrt();
+            check_fused(open, 5, small, sorted);
+            check_fused(slab, 6, small, sorted);
+            check_fused(slab, 7, 0.04, sorted);
+        }
+    }
+
+    /// A grid with cells of half the radius reaches two cells along each axis.
+    #[test]
+    fn reach_of_fine_grids() {
+        let d = Domain::new(Vec3::ZERO, Vec3::ONE);
+        assert_eq!(NeighborGrid::new(d, 0.1).unwrap().reach(), 1);
+        assert_eq!(NeighborGrid::with_radius(d, 0.05, 0.1).unwrap().reach(), 2);
+        assert_eq!(NeighborGrid::with_radius(d, 0.07, 0.1).unwrap().reach(), 2);
+        // Beyond the largest reach the cells grow to radius / MAX_REACH.
+        let g = NeighborGrid::with_radius(d, 0.01, 0.1).unwrap();
+        assert_eq!(g.reach(), super::super::MAX_REACH);
+        assert!(g.min_cell_edge() >= 0.05 - 1e-12);
     }
 }
