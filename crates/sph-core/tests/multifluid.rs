@@ -598,6 +598,7 @@ fn multi_fluid_conserves_momentum_with_two_sizes() {
             .filter(|&i| sim.particles().material[i] == 0 && i % 4 == 0)
             .collect(),
         merges: Vec::new(),
+        ..Events::default()
     };
     let settings = EventSettings {
         split_count: 3,

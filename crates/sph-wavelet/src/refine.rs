@@ -50,7 +50,9 @@ use crate::criterion::{
     wavelet_energy,
 };
 use rayon::prelude::*;
-use sph_core::refine::{Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id};
+use sph_core::refine::{
+    Blend, EventSettings, Events, MergeWeighting, apply_events, index_by_id, wall_safe_split_radius,
+};
 use sph_core::{
     Layer, Particles, Pass, PassOutcome, Real, Simulation, Stage, StepContext, StepError,
 };
@@ -644,7 +646,53 @@ pub fn decide(
         splits: splits.len(),
         merges: merges.len(),
     };
-    (Events { splits, merges }, decision)
+    (
+        Events {
+            splits,
+            merges,
+            ..Events::default()
+        },
+        decision,
+    )
+}
+
+/// Shrinks the child radius of splits next to walls, and drops the splits of parents too close
+/// to a wall for children to fit ([`wall_safe_split_radius`]: every child at least the wall's
+/// sampling spacing `cbrt(V_b)` from every wall particle; children at least a quarter of the
+/// Small spacing from their parent). The walls within a parent's support are those of its
+/// wall list; without lists (a pass before this one changed the store) nothing changes.
+fn keep_children_off_walls(
+    ctx: &StepContext<'_>,
+    p: &Particles,
+    mut events: Events,
+    radius: Real,
+) -> Events {
+    let Some(bnb) = ctx.boundary_neighbors else {
+        return events;
+    };
+    let (domain, walls) = (&ctx.params.domain, ctx.boundary);
+    let min_radius = 0.25 * ctx.layers.spacing[Layer::Small.index()];
+    let radii: Vec<Option<Real>> = events
+        .splits
+        .par_iter()
+        .map(|&i| {
+            let near = bnb.of(i).iter().map(|&b| {
+                let b = b as usize;
+                let d = domain.separation(p.x[i], walls.x[b]).length();
+                (d, walls.volume[b].cbrt())
+            });
+            wall_safe_split_radius(radius, near, min_radius)
+        })
+        .collect();
+    let (splits, split_radius) = events
+        .splits
+        .iter()
+        .zip(&radii)
+        .filter_map(|(&i, r)| r.map(|r| (i, r)))
+        .unzip();
+    events.splits = splits;
+    events.split_radius = split_radius;
+    events
 }
 
 impl Pass for SplitMergePass {
@@ -680,6 +728,8 @@ impl Pass for SplitMergePass {
             step: ctx.step,
             blend_steps: self.config.blend_steps,
         };
+        let events = keep_children_off_walls(ctx, p, events, settings.split_radius);
+        self.last.splits = events.splits.len();
         let applied = apply_events(p, &ctx.params.domain, &events, &settings, &mut self.blends);
         let c = p.register_column(BIRTH_COLUMN, NEVER);
         p.column_mut(c)[applied.children.start..applied.merged.end].fill(ctx.step as Real);

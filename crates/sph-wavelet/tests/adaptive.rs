@@ -197,6 +197,7 @@ fn split_block(
     let mut events = Events {
         splits,
         merges: vec![],
+        ..Events::default()
     };
     let (mut first, mut peak) = (None, 0.0 as Real);
     let (m0, p0) = (

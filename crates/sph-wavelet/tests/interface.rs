@@ -150,6 +150,7 @@ fn different_materials_never_merge() {
         let events = Events {
             splits: (0..p.len()).collect(),
             merges: Vec::new(),
+            ..Events::default()
         };
         let settings = EventSettings {
             split_count: 3,

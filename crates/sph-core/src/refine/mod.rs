@@ -222,6 +222,30 @@ pub struct Events {
     pub splits: Vec<usize>,
     /// Groups of Small particles to merge, each into one Large particle.
     pub merges: Vec<Vec<usize>>,
+    /// The child radius of each split, in the order of `splits` (e.g. from
+    /// [`wall_safe_split_radius`]); empty: [`EventSettings::split_radius`] for every split.
+    pub split_radius: Vec<Real>,
+}
+
+/// The child radius of a split next to walls, or `None` if the parent is too close to one to
+/// split: at most `radius`, and small enough that every child stays at least `c_b` from every
+/// wall particle `b` (`walls` gives each one's distance from the parent and its clearance
+/// `c_b`, the wall's sampling spacing `cbrt(V_b)`: a point that far from every wall particle
+/// is inside the fluid, not in or behind the wall). `None` when that radius would be below
+/// `min_radius` (children too close to each other). Without this, a split beside a wall
+/// placed children beyond the wall surface, from where they fell through it (measured on the
+/// adaptive Martin & Moyce dam break: 344 of 4,135 particles inside the walls at t = 0.09 s,
+/// every one of them a child; the uniform fine run: none).
+pub fn wall_safe_split_radius(
+    radius: Real,
+    walls: impl IntoIterator<Item = (Real, Real)>,
+    min_radius: Real,
+) -> Option<Real> {
+    let room = walls
+        .into_iter()
+        .map(|(d, c)| d - c)
+        .fold(radius, Real::min);
+    (room >= min_radius).then_some(room)
 }
 
 /// Settings of [`apply_events`].
@@ -370,19 +394,23 @@ pub fn apply_events(
     assert!(s.blend_steps >= 1, "blend_steps must be >= 1");
     let n0 = particles.len();
     let p = &*particles;
+    assert!(
+        events.split_radius.is_empty() || events.split_radius.len() == events.splits.len(),
+        "one split radius per split"
+    );
     // Children are computed in parallel; each parent has its own seeded stream.
     let children: Vec<Vec<NewParticle>> = events
         .splits
         .par_iter()
-        .map(|&i| {
+        .enumerate()
+        .map(|(k, &i)| {
             let mut rng = split_stream(s.seed, p.id[i], s.step);
-            split(
-                domain,
-                &Member::of(p, i),
-                s.split_count,
-                s.split_radius,
-                &mut rng,
-            )
+            let radius = events
+                .split_radius
+                .get(k)
+                .copied()
+                .unwrap_or(s.split_radius);
+            split(domain, &Member::of(p, i), s.split_count, radius, &mut rng)
         })
         .collect();
     let merged: Vec<NewParticle> = events
@@ -484,6 +512,27 @@ mod tests {
         (a - b).abs() <= 1e-12 * scale
     }
 
+    /// The child radius shrinks so that children keep the walls' clearance, and a parent
+    /// too close to a wall is not split.
+    #[test]
+    fn split_radius_keeps_children_off_walls() {
+        // No wall within reach: the full radius.
+        assert_eq!(wall_safe_split_radius(0.4, [], 0.1), Some(0.4));
+        assert_eq!(wall_safe_split_radius(0.4, [(2.0, 1.0)], 0.1), Some(0.4));
+        // The nearest wall particle 1.3 away with clearance 1: children at most 0.3 away.
+        let r = wall_safe_split_radius(0.4, [(1.5, 1.0), (1.3, 1.0)], 0.1).unwrap();
+        assert!((r - 0.3).abs() < 1e-12);
+        // Every child of a split at that radius is at least the clearance from the wall.
+        let wall = Vec3::new(1.3, 0.0, 0.0);
+        for seed in 0..20 {
+            for d in child_offsets(8, r, &mut split_stream(seed, ParticleId(1), 0)) {
+                assert!((d - wall).length() >= 1.0 - 1e-12);
+            }
+        }
+        // Closer than clearance + min_radius: no split.
+        assert_eq!(wall_safe_split_radius(0.4, [(1.05, 1.0)], 0.1), None);
+    }
+
     #[test]
     fn templates_have_zero_mean_and_unit_radius() {
         for n in 1..=20 {
@@ -537,7 +586,7 @@ mod tests {
             let (m0, p0) = (p.total_mass(), p.total_momentum());
             let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
             let before = p.clone();
-            let applied = apply_events(&mut p, &d, &Events { splits: splits.clone(), merges: merges.clone() },
+            let applied = apply_events(&mut p, &d, &Events { splits: splits.clone(), merges: merges.clone(), ..Events::default() },
                 &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3, blend_steps: 1 },
                 &mut Vec::new());
             let merged_away: usize = merges.iter().map(|g| g.len() - 1).sum();
@@ -590,7 +639,7 @@ mod tests {
             let s = EventSettings { split_count, split_radius: 0.01, weighting: MergeWeighting::Mass,
                 seed, step: 0, blend_steps };
             let mut blends = Vec::new();
-            let events = Events { splits: splits.clone(), merges: merges.clone() };
+            let events = Events { splits: splits.clone(), merges: merges.clone(), ..Events::default() };
             let mut applied = apply_events(&mut p, &d, &events, &s, &mut blends);
             let born = applied.children.len() + applied.merged.len();
             let receivers: Vec<ParticleId> =
@@ -643,6 +692,7 @@ mod tests {
             &Events {
                 splits: vec![1],
                 merges: vec![vec![0, 2, 4]],
+                ..Events::default()
             },
             &EventSettings {
                 split_count: 3,
