@@ -1,31 +1,106 @@
 //! Disorder: jittered initial positions, fluid inside a wall.
 
 use super::{DamBreak, block, penetration, run_checked, total_energy};
-use sph_core::{BuildError, KernelKind, Layer, NewParticle, Vec3};
+use sph_core::{
+    BuildError, DensityMethod, EnergyCheck, EnergyScale, KernelKind, Layer, LeavingDomain,
+    NewParticle, Real, RunChecks, Simulation, StepError, Vec3,
+};
 
-/// The dam break with every particle moved by up to 20 % of the spacing per axis (seeded):
-/// the lattice relaxes in the first steps and the run must stay within the dam-break bounds
-/// of `cfl_sweep::check_dam_break` (energy margin 2 % of `M g H / 2`: the jittered lattice
-/// starts with a little elastic energy, which can only be dissipated) up to t = 0.15 s.
-///
-/// FIXME: it does not, and nothing reports it: no error, but the total energy rises by
-/// 132 % of `M g H / 2`, 45 particles leave the domain (only `StepReport::removed` says so),
-/// speeds reach 5.6 m/s and compression 0.25 by t = 0.15 s. Until that is fixed this asserts
-/// only that the run stays finite and error-free, and prints the bound it breaks.
-#[test]
-fn jittered_dam_break_stays_within_bounds() {
-    let p = DamBreak::params(10, KernelKind::default());
+/// The jittered dam break: every particle moved by up to 20 % of the spacing per axis
+/// (seeded), with the solver's run checks `checks` and the density method `density`.
+fn jittered(density: DensityMethod, checks: RunChecks) -> (Simulation, Real) {
+    let mut p = DamBreak::params(10, KernelKind::default());
+    p.density_method = density;
     let mut sim = DamBreak::builder(p).jitter(0.2, 7).build().unwrap();
+    sim.set_checks(checks).unwrap();
     let e0 = total_energy(&sim);
+    (sim, e0)
+}
+
+/// The energy check of the dam-break bound of `cfl_sweep::check_dam_break`: a gain of at most
+/// 2 % of `M g H / 2`.
+fn energy_bound(sim: &Simulation) -> EnergyCheck {
+    let pe0 = sim.particles().total_mass() * super::G * DamBreak::H / 2.0;
+    EnergyCheck {
+        tolerance: 0.02,
+        scale: EnergyScale::Joules(pe0),
+    }
+}
+
+/// The jittered dam break on summation density (eq 4, the default) must stay within the
+/// dam-break bounds of `cfl_sweep::check_dam_break` up to t = 0.15 s (energy margin 2 % of
+/// `M g H / 2`: the jittered lattice starts with some elastic energy, which can only be
+/// dissipated), or fail detectably.
+///
+/// It does not stay within them: summation density on the jittered lattice starts with
+/// density errors of several per cent, whose pressure blows the column apart (unchecked, the
+/// total energy rises by 132 % of `M g H / 2` by t = 0.15 s, speeds reach 5.6 m/s and 45
+/// particles leave the domain). Asserted: the solver's energy check (`sph_core::checks`, set
+/// to this bound) fails the run with `StepError::EnergyGain`, naming the step, before it is
+/// over; and with `LeavingDomain::Fail` (energy check off) the first particle that leaves
+/// fails the run with `StepError::LeftDomain`. The cure is the continuity density
+/// ([`jittered_dam_break_on_continuity_density_stays_within_bounds`]).
+#[test]
+fn jittered_dam_break_on_summation_density_is_detected() {
+    let (mut sim, _) = jittered(DensityMethod::Summation, RunChecks::default());
+    let check = energy_bound(&sim);
+    sim.set_checks(RunChecks {
+        energy: Some(check),
+        ..RunChecks::default()
+    })
+    .unwrap();
     let (stats, err) = run_checked(&mut sim, 0.15, 5_000, |_, _| {});
-    println!("jittered: {stats:?}");
-    assert!(err.is_none(), "{err:?}");
-    let verdict = super::cfl_sweep::check_dam_break(&sim, &stats, e0, 0.02);
-    println!("jittered dam break vs the bounds: {verdict:?}");
-    assert!(
-        verdict.is_err(),
-        "FIXME resolved? the jittered run now keeps the bounds: make this assert them"
+    println!("jittered, energy check: {stats:?}, t = {:.4} s", sim.time());
+    let e = err.expect("the energy gain must be detected");
+    println!("detected: {e}");
+    assert!(matches!(e, StepError::EnergyGain { tolerance, .. } if tolerance == 0.02));
+
+    let (mut sim, _) = jittered(
+        DensityMethod::Summation,
+        RunChecks {
+            leaving_domain: LeavingDomain::Fail,
+            ..RunChecks::default()
+        },
     );
+    let (stats, err) = run_checked(&mut sim, 0.15, 5_000, |_, _| {});
+    println!(
+        "jittered, leaving-domain check: {stats:?}, t = {:.4} s",
+        sim.time()
+    );
+    let e = err.expect("particles leaving the domain must be reported");
+    println!("detected: {e}");
+    assert!(matches!(e, StepError::LeftDomain { count, .. } if count > 0));
+    assert_eq!(stats.removed, 0, "nothing was removed silently before");
+}
+
+/// The jittered dam break on the continuity density (`DensityMethod::CONTINUITY`), whose
+/// densities start at `rho0` whatever the lattice, so the jitter starts no pressure: it must
+/// stay within the dam-break bounds of `cfl_sweep::check_dam_break` (energy margin 2 % of
+/// `M g H / 2`) up to t = 0.15 s, with the solver's energy and leaving-domain checks on.
+#[test]
+fn jittered_dam_break_on_continuity_density_stays_within_bounds() {
+    let (mut sim, e0) = jittered(DensityMethod::CONTINUITY, RunChecks::default());
+    let check = energy_bound(&sim);
+    sim.set_checks(RunChecks {
+        energy: Some(check),
+        leaving_domain: LeavingDomain::Fail,
+    })
+    .unwrap();
+    let (stats, err) = run_checked(&mut sim, 0.15, 5_000, |_, _| {});
+    let pe0 = check_scale(&check);
+    println!(
+        "jittered, continuity: {stats:?}; energy gain {:.3} % of M g H / 2",
+        100.0 * (stats.max_energy - e0) / pe0
+    );
+    assert!(err.is_none(), "{}", err.unwrap());
+    super::cfl_sweep::check_dam_break(&sim, &stats, e0, 0.02).unwrap();
+}
+
+fn check_scale(c: &EnergyCheck) -> Real {
+    match c.scale {
+        EnergyScale::Joules(j) => j,
+        EnergyScale::Free => unreachable!("set in joules"),
+    }
 }
 
 /// A fluid block reaching into the tank floor is refused by the builder, which names the

@@ -43,37 +43,15 @@ pub fn assert_finite_state(sim: &Simulation, what: &str) {
     }
 }
 
-/// Kinetic plus gravitational potential energy `sum m (|v|^2 / 2 - g . x)` (J).
-pub fn mechanical_energy(sim: &Simulation) -> Real {
-    let p = sim.particles();
-    let g = sim.params().gravity;
-    sph_core::reduce::sum_idx(p.len(), |i| {
-        p.mass[i] * (0.5 * p.v[i].length_squared() - g.dot(p.x[i]))
-    })
-}
-
-/// Elastic energy stored by Tait's equation (eq 13) in the compressed particles (J): per unit
-/// mass `e(rho) = int_rho0^rho p / rho'^2 drho' = (B / rho0) (x^6 / 6 + 1 / x - 7 / 6)` with
-/// `x = rho / rho0`, which is >= 0 with its minimum 0 at `x = 1`. With clamped negative
-/// pressure, expanded particles store none.
-pub fn elastic_energy(sim: &Simulation) -> Real {
-    let f = sim.params().fluid;
-    let (b, rho0) = (f.stiffness(), f.rest_density);
-    let keep = f.negative_pressure == sph_core::NegativePressure::Keep;
-    let p = sim.particles();
-    sph_core::reduce::sum_idx(p.len(), |i| {
-        let x = p.density[i] / rho0;
-        if x < 1.0 && !keep {
-            0.0
-        } else {
-            p.mass[i] * b / rho0 * (x.powi(6) / 6.0 + 1.0 / x - 7.0 / 6.0)
-        }
-    })
-}
-
-/// Kinetic, gravitational and elastic energy: what a dissipative fluid can only lose (J).
+/// Kinetic, gravitational and elastic energy: what a dissipative fluid can only lose (J);
+/// the quantity the solver's energy check monitors ([`sph_core::energy`]).
 pub fn total_energy(sim: &Simulation) -> Real {
-    mechanical_energy(sim) + elastic_energy(sim)
+    sim.energy().total()
+}
+
+/// Elastic energy stored by Tait's equation (eq 13) in the compressed particles (J).
+pub fn elastic_energy(sim: &Simulation) -> Real {
+    sim.energy().elastic
 }
 
 /// Largest distance by which a fluid particle lies outside the box `[min, max]` on the

@@ -90,6 +90,44 @@ pub enum StepError {
         /// Simulated time (s).
         time: Real,
     },
+    /// The energy of a closed system rose above its start by more than the tolerance of the
+    /// enabled [`crate::checks::EnergyCheck`]: the run creates energy (an unstable or
+    /// under-resolved impact, a start far from rest density, no dissipation).
+    #[error(
+        "the fluid's energy (kinetic + potential + elastic) rose from {start:.6e} J to {now:.6e} J in step {step} (t = {time} s): a gain of {:.2} % of the reference energy {scale:.6e} J, above the tolerance {:.2} % (checks.energy_gain): the run creates energy (in the first steps: a start whose summation density is far from the rest density, e.g. a jittered lattice, for which fluid.density = \"continuity\" starts at rest; later: an unstable impact, which more viscosity or a smaller step cures), or the scene is not closed and the check should be off",
+        100.0 * (now - start) / scale,
+        100.0 * tolerance
+    )]
+    EnergyGain {
+        /// Energy at the baseline, less what left the domain since (J).
+        start: Real,
+        /// Energy after this step (J).
+        now: Real,
+        /// The reference energy the tolerance is a fraction of (J).
+        scale: Real,
+        /// The allowed gain, a fraction of `scale`.
+        tolerance: Real,
+        /// Step number.
+        step: u64,
+        /// Simulated time at the end of the step (s).
+        time: Real,
+    },
+    /// Particles left the domain with [`crate::checks::LeavingDomain::Fail`].
+    #[error(
+        "{count} particle(s) left the domain in step {step} (t = {time} s), the first {id} at {position:?}: enlarge the domain, close the tank, or set checks.leaving_domain = \"remove\" to remove and count them"
+    )]
+    LeftDomain {
+        /// The first leaving particle in store order.
+        id: ParticleId,
+        /// Its position after advection (m).
+        position: [Real; 3],
+        /// How many left in this step.
+        count: usize,
+        /// Step number.
+        step: u64,
+        /// Simulated time at the end of the step (s).
+        time: Real,
+    },
 }
 
 impl StepError {
@@ -100,7 +138,9 @@ impl StepError {
             | StepError::CflViolation { step, .. }
             | StepError::Overcompressed { step, .. }
             | StepError::SupersonicParticle { step, .. }
-            | StepError::UnknownMaterial { step, .. } => step,
+            | StepError::UnknownMaterial { step, .. }
+            | StepError::EnergyGain { step, .. }
+            | StepError::LeftDomain { step, .. } => step,
         }
     }
 }

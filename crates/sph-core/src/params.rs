@@ -101,6 +101,16 @@ pub struct FluidParams {
     pub artificial_viscosity: Real,
     /// Treatment of negative pressure.
     pub negative_pressure: NegativePressure,
+    /// Background pressure `p_b` (Pa) added to Tait's equation (eq 13) after the clamp:
+    /// `p = B ((rho/rho0)^7 - 1) + p_b`. 0 (the default) is eq 13 itself. A positive `p_b`
+    /// keeps the pressure positive where the flow's own pressure dips below the reference (a
+    /// vortex core), which removes the tensile instability of the symmetric pressure force
+    /// (Swegle et al. 1995) that clumps particles there (Morris, Fox & Zhu 1997, J. Comput.
+    /// Phys. 136:214, §3; Adami, Hu & Adams 2013, J. Comput. Phys. 241:292, §2.2): the remedy
+    /// for closed and periodic flows such as the Taylor–Green vortex
+    /// ([`crate::cases::taylor_green`]). Not for free surfaces, where it pushes the surface
+    /// particles apart.
+    pub background_pressure: Real,
 }
 
 impl FluidParams {
@@ -112,6 +122,7 @@ impl FluidParams {
             viscosity: 0.0,
             artificial_viscosity: 0.02,
             negative_pressure: NegativePressure::Clamp,
+            background_pressure: 0.0,
         }
     }
 
@@ -274,6 +285,7 @@ impl SimParams {
             "fluid.artificial_viscosity",
             self.fluid.artificial_viscosity,
         )?;
+        non_negative("fluid.background_pressure", self.fluid.background_pressure)?;
         if !self.gravity.is_finite() {
             return Err(ParamError::new(
                 "gravity",

@@ -2,6 +2,7 @@
 //! Algorithm 2, and advances them one step at a time.
 
 use crate::boundary::Boundary;
+use crate::checks::{Monitor, RunChecks};
 use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::error::StepError;
@@ -93,6 +94,8 @@ pub struct Simulation {
     step: u64,
     last_max_accel: Real,
     removed_total: usize,
+    /// The energy and leaving-domain checks ([`crate::checks`]).
+    monitor: Monitor,
 }
 
 impl Simulation {
@@ -131,6 +134,7 @@ impl Simulation {
             step: 0,
             last_max_accel: 0.0,
             removed_total: 0,
+            monitor: Monitor::default(),
         })
     }
 
@@ -254,6 +258,36 @@ impl Simulation {
     /// Particles removed so far because they left the domain.
     pub fn removed_total(&self) -> usize {
         self.removed_total
+    }
+
+    /// Enables the run checks of [`crate::checks`] (energy gain, particles leaving the
+    /// domain), validated against the parameters; the energy baseline is the current state (or
+    /// the state at the end of the gravity ramp).
+    pub fn set_checks(&mut self, checks: RunChecks) -> Result<(), crate::ParamError> {
+        checks.validate(&self.params)?;
+        self.monitor = Monitor::new(checks, &self.params, &self.particles, self.time);
+        Ok(())
+    }
+
+    /// The run checks in force.
+    pub fn checks(&self) -> RunChecks {
+        self.monitor.checks
+    }
+
+    /// The largest energy gain the energy check has seen, as a fraction of its reference
+    /// energy (`None` while the check is off or has no baseline yet).
+    pub fn largest_energy_gain(&self) -> Option<Real> {
+        self.monitor.largest_gain
+    }
+
+    /// The fluid's kinetic, potential and elastic energy ([`crate::energy`]), with the
+    /// gravity of the current time.
+    pub fn energy(&self) -> crate::energy::Energy {
+        crate::energy::measure(
+            &self.params,
+            self.params.gravity_at(self.time),
+            &self.particles,
+        )
     }
 
     /// Per-pass timings since the start (or the last [`Simulation::reset_timings`]).
@@ -707,6 +741,14 @@ impl Simulation {
             .par_iter()
             .map(|x| domain.contains(*x))
             .collect();
+        let time = self.time + dt;
+        (self.monitor).after_advection(
+            &self.params,
+            &self.particles,
+            &keep,
+            self.step + 1,
+            time,
+        )?;
         let removed = keep.iter().filter(|k| !**k).count();
         if removed > 0 {
             self.particles.retain(&keep);
