@@ -12,7 +12,9 @@
 
 use super::cfl_sweep::check_dam_break;
 use super::{DamBreak, RunStats, run_checked, total_energy};
-use sph_core::{KernelKind, Real, SimParams, StepError};
+use sph_core::{
+    EnergyCheck, EnergyScale, KernelKind, Real, RunChecks, SimParams, Simulation, StepError,
+};
 
 /// Particles across the column.
 const ACROSS: usize = 10;
@@ -32,7 +34,19 @@ enum Outcome {
 /// Runs `p` to `t_end` with the energy margin `energy_margin`; panics on an undetected bound
 /// violation.
 fn run(what: &str, p: SimParams, t_end: Real, energy_margin: Real) -> Outcome {
+    run_with(what, p, t_end, energy_margin, |_| {})
+}
+
+/// [`run`] with `setup` applied to the built simulation (e.g. its run checks).
+fn run_with(
+    what: &str,
+    p: SimParams,
+    t_end: Real,
+    energy_margin: Real,
+    setup: impl FnOnce(&mut Simulation),
+) -> Outcome {
     let mut sim = DamBreak::build(p);
+    setup(&mut sim);
     let e0 = total_energy(&sim);
     let mut seen = RunStats::default();
     let mut violation: Option<(u64, String)> = None;
@@ -71,23 +85,40 @@ fn params() -> SimParams {
 /// Inviscid (`mu = 0`, artificial viscosity 0): nothing damps, but nothing may gain energy;
 /// run through the impact on the far wall (0.25 s).
 ///
-/// FIXME: the 2 % energy margin ([`ENERGY_MARGIN`]) is not met: without any viscosity the
-/// total energy first exceeds it at the far-wall impact (step ~720) and gains 16.3 % of
-/// `M g H / 2` by 0.25 s, with a largest speed of 4.6 m/s (2.3 `sqrt(2 g H)`) and a mean
-/// density error up to 11 % (with the default artificial viscosity 0.02 the same scene gains
-/// at most 0.01 %, `cfl_sweep`): no step fails, so the gain goes undetected. Asserted at the
-/// measured state (18 %) until the inviscid impact's energy error is fixed; every other bound
-/// holds as stated.
+/// It does gain: without any viscosity the total energy first exceeds the 2 % margin
+/// ([`ENERGY_MARGIN`]) at the far-wall impact (step ~720) and gains 16.3 % of `M g H / 2` by
+/// 0.25 s, with a largest speed of 4.6 m/s (2.3 `sqrt(2 g H)`) and a mean density error up to
+/// 11 % (with the default artificial viscosity 0.02 the same scene gains at most 0.01 %,
+/// `cfl_sweep`). Asserted: with the solver's energy check at that margin
+/// (`sph_core::checks::EnergyCheck`, tolerance 2 % of `M g H / 2`) the run fails with
+/// `StepError::EnergyGain` at the step where the margin is first broken (no step that
+/// returned `Ok` broke any bound of `check_dam_break`), so the gain no longer goes undetected.
 #[test]
 fn zero_viscosity_is_stable_or_detected() {
-    const ENERGY_MARGIN_NOW: Real = 0.18;
     let mut p = params();
     p.fluid.viscosity = 0.0;
     p.fluid.artificial_viscosity = 0.0;
-    println!("required energy margin {ENERGY_MARGIN}; asserted {ENERGY_MARGIN_NOW} (FIXME)");
-    match run("viscosity 0", p, 0.25, ENERGY_MARGIN_NOW) {
-        Outcome::Stable(s) => assert!(s.steps > 0),
-        Outcome::Detected(e, _) => println!("detected: {e}"),
+    let with_check = |sim: &mut Simulation| {
+        let pe0 = sim.particles().total_mass() * super::G * DamBreak::H / 2.0;
+        let energy = Some(EnergyCheck {
+            tolerance: ENERGY_MARGIN,
+            scale: EnergyScale::Joules(pe0),
+        });
+        sim.set_checks(RunChecks {
+            energy,
+            ..RunChecks::default()
+        })
+        .unwrap();
+    };
+    match run_with("viscosity 0", p, 0.25, ENERGY_MARGIN, with_check) {
+        Outcome::Detected(e @ StepError::EnergyGain { .. }, first_broken) => {
+            println!("detected: {e}");
+            assert_eq!(
+                first_broken, None,
+                "no step that returned Ok broke a bound: the check fails the first that does"
+            );
+        }
+        other => panic!("the inviscid energy gain must be detected as EnergyGain: {other:?}"),
     }
 }
 

@@ -3,8 +3,8 @@
 
 use super::{RunStats, block, elastic_energy, penetration, run_checked, total_energy};
 use sph_core::{
-    BoundaryModel, Domain, FluidBlock, Layer, NegativePressure, Real, SimParams, SimulationBuilder,
-    Solid, Vec3,
+    BoundaryModel, Domain, EnergyCheck, EnergyScale, FluidBlock, Layer, LeavingDomain,
+    NegativePressure, Real, RunChecks, SimParams, SimulationBuilder, Solid, StepError, Vec3,
 };
 
 /// Two 8 x 8 x 8 blocks (spacing 1 cm) in zero gravity, moving at +-20 m/s towards each other
@@ -74,20 +74,35 @@ fn two_blocks_collide_at_20_m_s() {
 ///   2 % of the impact kinetic energy (walls do no work, viscosity dissipates). Holds for the
 ///   Akinci 2012 walls (measured: no rise at all).
 ///
-///   FIXME: the default Adami 2012 walls *create* energy in the impact: +7.2 % of KE0 with
-///   this 2-spacing layer (+1.6 % with a 6-spacing one, so it is the wall, not the fluid;
-///   Akinci: 0 % in both). Asserted as the current wrong behaviour (at most 10 %) until the
-///   wall model is fixed.
+///   The default Adami 2012 walls *create* energy in the impact: +7.2 % of KE0 with this
+///   2-spacing layer (+1.6 % with a 6-spacing one, so it is the wall, not the fluid; Akinci:
+///   0 % in both). Asserted: with the solver's energy check at the bound (2 % of KE0,
+///   `sph_core::checks::EnergyCheck`) the Adami run fails with `StepError::EnergyGain` during
+///   the impact instead of going on unreported; the Akinci run, with the same check on,
+///   completes within every bound.
 /// - compression below twice the water-hammer estimate `v / c0 = 0.1`;
 /// - speed below `c0 / 2`; no particle leaves the domain or is more than half a spacing
 ///   through a wall.
 #[test]
 fn column_dropped_from_1_m_onto_thin_layer() {
-    drop_column(BoundaryModel::Akinci2012, 0.02);
-    drop_column(BoundaryModel::Adami2012, 0.10); // FIXME: 0.02 once the wall model conserves energy
+    let (stats, err) = drop_column(BoundaryModel::Akinci2012);
+    assert!(err.is_none(), "drop must run stably: {err:?}");
+    assert!(stats.max_compression > 0.02, "no impact happened");
+    let (stats, err) = drop_column(BoundaryModel::Adami2012);
+    match err {
+        Some(e @ StepError::EnergyGain { .. }) => {
+            println!("Adami 2012 walls, detected: {e}");
+            assert!(stats.max_compression > 0.02, "detected during the impact");
+        }
+        other => panic!("the Adami walls' energy gain must be detected: {other:?}"),
+    }
 }
 
-fn drop_column(model: BoundaryModel, energy_margin: Real) {
+/// The drop with the walls of `model` and the energy check at 2 % of the impact's kinetic
+/// energy; asserts the bounds on every step that returned `Ok`, returns the stats and the
+/// error that ended the run, if any.
+fn drop_column(model: BoundaryModel) -> (RunStats, Option<StepError>) {
+    const ENERGY_MARGIN: Real = 0.02;
     let s = 0.01;
     let v = (2.0 * super::G * 1.0).sqrt();
     let (w, slab) = (0.5, 4.0 * s);
@@ -120,6 +135,14 @@ fn drop_column(model: BoundaryModel, energy_margin: Real) {
         .unwrap();
     let ke0 = sim.particles().kinetic_energy();
     let e0 = total_energy(&sim);
+    sim.set_checks(RunChecks {
+        energy: Some(EnergyCheck {
+            tolerance: ENERGY_MARGIN,
+            scale: EnergyScale::Joules(ke0),
+        }),
+        leaving_domain: LeavingDomain::Fail,
+    })
+    .unwrap();
     let mut max_pen: Real = 0.0;
     let (stats, err): (RunStats, _) = run_checked(&mut sim, 0.12, 20_000, |sim, _| {
         max_pen = max_pen.max(penetration(sim, tmin, tmax, true));
@@ -129,10 +152,9 @@ fn drop_column(model: BoundaryModel, energy_margin: Real) {
         sim.particles().len(),
         100.0 * (stats.max_energy - e0) / ke0
     );
-    assert!(err.is_none(), "drop must run stably: {err:?}");
-    assert_impact_bounds(&stats, e0, ke0, energy_margin, v);
+    assert_impact_bounds(&stats, e0, ke0, ENERGY_MARGIN, v);
     assert!(max_pen < 0.5 * s, "penetration {max_pen}");
-    assert!(stats.max_compression > 0.02, "no impact happened");
+    (stats, err)
 }
 
 /// The bounds every impact keeps: total energy at most its start plus `margin` of the impact's
