@@ -318,6 +318,20 @@ fn execute(scene: &Scene, output: &Path, quiet: bool) -> Result<(), Failure> {
         summary.wall.as_secs_f64(),
         shown.display()
     );
+    if let Some(w) = summary.removal_warning() {
+        eprintln!("warning: {w}");
+    }
+    if let (Some(g), Some(c)) = (summary.largest_energy_gain, scene.checks().energy) {
+        let tol = 100.0 * c.tolerance;
+        if g > 0.0 {
+            println!(
+                "energy check: the energy rose at most {:.3} % of the start's free energy above its start (tolerance {tol} %)",
+                100.0 * g
+            );
+        } else {
+            println!("energy check: the energy never rose above its start (tolerance {tol} %)");
+        }
+    }
     match summary.outcome {
         Outcome::Completed => Ok(()),
         Outcome::Interrupted => {

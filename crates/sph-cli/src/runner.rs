@@ -32,6 +32,24 @@ pub struct RunSummary {
     pub time: f64,
     /// Wall time of the loop.
     pub wall: Duration,
+    /// Particles removed because they left the domain (`checks.leaving_domain = "remove"`).
+    pub removed: u64,
+    /// The first step that removed any, and its time (s).
+    pub first_removal: Option<(u64, f64)>,
+    /// The largest energy gain the energy check saw, a fraction of its reference energy
+    /// (`None` with the check off).
+    pub largest_energy_gain: Option<f64>,
+}
+
+impl RunSummary {
+    /// The warning the summary gives about particles that left the domain, if any left.
+    pub fn removal_warning(&self) -> Option<String> {
+        let (step, time) = self.first_removal?;
+        Some(format!(
+            "{} particle(s) left the domain and were removed, the first in step {step} (t = {time:.4} s); they are missing from the frames after it (set checks.leaving_domain = \"error\" to stop the run there instead)",
+            self.removed
+        ))
+    }
 }
 
 /// Counts summed between two frames.
@@ -93,6 +111,7 @@ pub fn run<W: Write + Seek>(
     sink.write_frame(sim.time(), sim.particles(), &frame_stats(sim, None, &since))?;
     let mut next_frame = 1u64;
     let mut written_at = sim.step_count();
+    let (mut removed, mut first_removal) = (0u64, None);
     let outcome = loop {
         if sim.time() >= end - eps {
             break Outcome::Completed;
@@ -107,6 +126,10 @@ pub fn run<W: Write + Seek>(
         since.splits += report.refinement.splits;
         since.merges += report.refinement.merges;
         since.removed += report.removed as u64;
+        if report.removed > 0 {
+            removed += report.removed as u64;
+            first_removal.get_or_insert((report.step, report.time));
+        }
         last = Some(report);
         let done = sim.time() >= end - eps;
         if sim.time() >= next_frame as f64 * period - eps || done {
@@ -135,5 +158,8 @@ pub fn run<W: Write + Seek>(
         steps: sim.step_count(),
         time: sim.time(),
         wall: start.elapsed(),
+        removed,
+        first_removal,
+        largest_energy_gain: sim.largest_energy_gain(),
     })
 }

@@ -21,5 +21,8 @@ mod export;
 // `sph bench accuracy --quick`: the physics bounds of the reference cases, and the files.
 mod bench;
 
+// `[checks]`: the energy and leaving-domain checks, their defaults and the run summary.
+mod checks;
+
 // `[[material]]` tables: validation, the one-material run, material ids in the store.
 mod materials;

@@ -9,6 +9,8 @@ impl Scene {
     pub fn build(&self) -> Result<Simulation, SceneError> {
         let mut sim = self.build_core()?;
         build_optional_passes(self, &mut sim)?;
+        sim.set_checks(self.checks)
+            .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;
         for f in &self.output.fields {
             if let Some(&col) = f
                 .pass_columns()
@@ -118,7 +120,8 @@ impl Scene {
     }
 }
 
-/// Builds the optional passes of `[adaptivity]` and `[surface_tension]` into `sim`.
+/// Builds the optional passes of `fluid.shifting`, `[adaptivity]` and `[surface_tension]`
+/// into `sim`.
 ///
 /// `[adaptivity]` installs sph-wavelet's four passes (surface detection, distance field and
 /// wavelet energy before density, split/merge after the velocity update; the solver's `n` is
@@ -128,6 +131,12 @@ impl Scene {
 /// Algorithm 2. A scene without the tables builds none of them. Both configs were validated
 /// with the scene; an error here names the scene field.
 pub fn build_optional_passes(scene: &Scene, sim: &mut Simulation) -> Result<(), SceneError> {
+    // Shifting first: it needs this step's lists, which a split or merge invalidates.
+    if let Some(&c) = scene.shifting() {
+        let pass = sph_core::shifting::ShiftingPass::new(c)
+            .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;
+        sim.add_pass(Box::new(pass));
+    }
     if let Some(a) = &scene.adaptivity {
         sph_wavelet::install(sim, a.config)
             .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;

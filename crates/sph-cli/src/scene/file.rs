@@ -42,6 +42,33 @@ pub struct SceneFile {
     /// `[output]`.
     #[serde(default)]
     pub output: OutputFile,
+    /// `[checks]`: the solver's run checks ([`sph_core::checks`]).
+    #[serde(default)]
+    pub checks: ChecksFile,
+}
+
+/// `[checks]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChecksFile {
+    /// Largest allowed gain of kinetic + potential + elastic energy, a fraction of the free
+    /// energy at the start; 0 turns the check off. Default 0.05, or off for scenes whose
+    /// energy the check does not count (surface tension, adaptivity) or that are periodic
+    /// along gravity.
+    pub energy_gain: Option<f64>,
+    /// What a particle leaving the domain does: `"remove"` (removed, counted and reported in
+    /// the run summary; the default) or `"error"` (the run fails).
+    pub leaving_domain: Option<LeavingName>,
+}
+
+/// `checks.leaving_domain` names ([`sph_core::LeavingDomain`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LeavingName {
+    /// Removed and counted.
+    Remove,
+    /// The step fails.
+    Error,
 }
 
 /// `[[material]]`: one fluid of a multi-fluid scene ([`sph_core::Material`]).
@@ -158,6 +185,12 @@ pub struct FluidFile {
     pub density_diffusion: Option<f64>,
     /// Random displacement of lattice points, as a fraction of the spacing (default 0).
     pub jitter: Option<f64>,
+    /// Background pressure added to Tait's equation (Pa, default 0;
+    /// [`sph_core::FluidParams::background_pressure`]).
+    pub background_pressure: Option<f64>,
+    /// Particle shifting coefficient `A` of Lind et al. 2012 ([`sph_core::shifting`]; absent:
+    /// no shifting).
+    pub shifting: Option<f64>,
     /// Body acceleration (m/s^2, default `[0, 0, -9.81]`).
     pub gravity: Option<Vec3File>,
     /// `[[fluid.box]]`.

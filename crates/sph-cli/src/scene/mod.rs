@@ -42,7 +42,8 @@ pub use error::{FieldError, SceneError};
 pub use estimate::{Estimate, human_bytes, system_memory};
 pub use file::{FieldName as Field, SceneFile};
 
-use sph_core::{Layer, Real, SimParams, Solid, SurfaceTensionConfig, Vec3};
+use sph_core::shifting::ShiftingConfig;
+use sph_core::{Layer, Real, RunChecks, SimParams, Solid, SurfaceTensionConfig, Vec3};
 use sph_wavelet::AdaptivityConfig;
 use std::path::{Path, PathBuf};
 
@@ -256,6 +257,8 @@ pub struct Scene {
     pub(crate) frame_rate: Real,
     pub(crate) adaptivity: Option<Adaptivity>,
     pub(crate) surface_tension: Option<SurfaceTensionConfig>,
+    pub(crate) shifting: Option<ShiftingConfig>,
+    pub(crate) checks: RunChecks,
     pub(crate) output: Output,
     pub(crate) estimate: Estimate,
     pub(crate) warnings: Vec<String>,
@@ -374,6 +377,16 @@ impl Scene {
     /// `[surface_tension]`, if present.
     pub fn surface_tension(&self) -> Option<&SurfaceTensionConfig> {
         self.surface_tension.as_ref()
+    }
+
+    /// `fluid.shifting`, if set.
+    pub fn shifting(&self) -> Option<&ShiftingConfig> {
+        self.shifting.as_ref()
+    }
+
+    /// `[checks]`, defaults filled in.
+    pub fn checks(&self) -> RunChecks {
+        self.checks
     }
 
     /// `[output]`.

@@ -11,10 +11,12 @@ use super::{
     SceneError, SolidRegion, TaylorGreen,
 };
 use sph_core::refine::MergeWeighting;
+use sph_core::shifting::ShiftingConfig;
 use sph_core::{
     DensityMethod, Domain, KernelKind, Layer, Material, NegativePressure, Real, SimParams, Solid,
     TimeStepping, TwoScaleForm, Vec3,
 };
+use sph_core::{EnergyCheck, LeavingDomain, RunChecks};
 use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
 use sph_wavelet::criterion::{SurfaceDetector, WaveletForm};
 use sph_wavelet::{AdaptivityConfig, EnergyThreshold, InterfaceThresholds};
@@ -227,6 +229,22 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         Range::closed(0.0, 1.0),
     );
     let jitter = c.opt("fluid.jitter", f.jitter, 0.0, Range::closed(0.0, 0.5));
+    let background_pressure = c.opt(
+        "fluid.background_pressure",
+        f.background_pressure,
+        0.0,
+        Range::NON_NEGATIVE,
+    );
+    let shifting = f.shifting.map(|a| ShiftingConfig {
+        coefficient: c.range("fluid.shifting", a, Range::new(0.0, 10.0, true, false)),
+        ..ShiftingConfig::default()
+    });
+    let energy_gain = c.opt(
+        "checks.energy_gain",
+        file.checks.energy_gain,
+        DEFAULT_ENERGY_GAIN,
+        Range::closed(0.0, 10.0),
+    );
     let gravity = c.vec("fluid.gravity", f.gravity.unwrap_or([0.0, 0.0, -9.81]));
     if let Some(v) = f.speed_of_sound {
         c.range("fluid.speed_of_sound", v, Range::POSITIVE);
@@ -572,6 +590,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     }
     params.materials = materials;
     params.fluid.artificial_viscosity = alpha;
+    params.fluid.background_pressure = background_pressure;
     params.fluid.negative_pressure = match f.negative_pressure {
         Some(NegativePressureName::Keep) => NegativePressure::Keep,
         _ => NegativePressure::Clamp,
@@ -653,6 +672,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     params
         .validate()
         .map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
+    let checks = run_checks(&file, &params, energy_gain, adaptivity.is_some())?;
 
     // Memory, before anything is allocated.
     // Registered columns: surface, surface_distance, wavelet_energy, refine_birth; colour,
@@ -718,11 +738,67 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         frame_rate,
         adaptivity,
         surface_tension,
+        shifting,
+        checks,
         output,
         estimate: est,
         warnings,
         toml,
     })
+}
+
+/// `checks.energy_gain` by default: 5 % of the free energy at the start. Stable runs of the
+/// stress suite's dam break gain at most 0.01 % (tests/stability/cfl_sweep.rs); the failures
+/// it catches gain 2 % (an inviscid impact, in its first over-bound step) to 124 % (a jittered
+/// start on summation density, in step 1).
+const DEFAULT_ENERGY_GAIN: Real = 0.05;
+
+/// `[checks]` onto [`RunChecks`]. The energy check is on by default except where it does not
+/// count every energy (surface tension's surface energy, the energy of splits and merges) or
+/// has no potential energy (a domain periodic along gravity); there an explicit
+/// `energy_gain > 0` is refused with the reason, and 0 turns it off anywhere.
+fn run_checks(
+    file: &SceneFile,
+    params: &SimParams,
+    energy_gain: Real,
+    adaptive: bool,
+) -> Result<RunChecks, SceneError> {
+    let not_counted = if file.surface_tension.is_some() {
+        Some(
+            "the [surface_tension] table: the check does not count surface energy, which a surface-tension flow turns into kinetic energy",
+        )
+    } else if adaptive {
+        Some(
+            "the [adaptivity] table: the check does not count the energy a split or merge adds or removes",
+        )
+    } else if (0..3).any(|k| params.domain.periodic[k] && params.gravity[k] != 0.0) {
+        Some("a domain periodic along gravity, where the potential energy is not defined")
+    } else {
+        None
+    };
+    let energy = match (file.checks.energy_gain, not_counted) {
+        (Some(g), Some(why)) if g > 0.0 => {
+            return Err(SceneError::invalid(
+                "checks.energy_gain",
+                g,
+                format!("must be 0 (off) in a scene with {why}"),
+            ));
+        }
+        (_, Some(_)) => None,
+        _ if energy_gain == 0.0 => None,
+        _ => Some(EnergyCheck::of_free_energy(energy_gain)),
+    };
+    let checks = RunChecks {
+        energy,
+        leaving_domain: match file.checks.leaving_domain {
+            Some(LeavingName::Error) => LeavingDomain::Fail,
+            Some(LeavingName::Remove) | None => LeavingDomain::Remove,
+        },
+    };
+    checks
+        .validate(params)
+        .map_err(|e| SceneError::invalid(e.field, e.value, e.allowed))?;
+    Ok(checks)
 }
 
 /// Default display colours of materials without `colour`, by index (repeating).
