@@ -10,20 +10,14 @@ use std::path::Path;
 /// measured there.
 const HYDROSTATIC_BOUND_10: f64 = 0.04;
 
-/// What a Taylor-Green decay error should be: 10 % of the energy over `t <= 0.5`.
+/// What a Taylor-Green decay error must be: 10 % of the energy over `t <= 0.5` (issue #6).
+///
+/// Measured at 20 particles over the period (the quick matrix: Wendland C2 at a support of 4
+/// spacings with particle shifting `A = 4`, `sph_core::cases::taylor_green`): 2.8 %. Without a
+/// remedy (support 2 spacings, no shifting) it was 69.3 %: the kinetic energy collapsed into
+/// acoustic noise after t = 0.05 (`cargo run --release -p sph-core --example taylor_green --
+/// 20 2 0`). With the remedy: 1.65 % at 16, 7.0 % at 30 particles over the period.
 const TG_REQUIRED: f64 = 0.10;
-
-/// FIXME: the measured state. At 20 particles over the period (Wendland C2, c0 = 10 U) the
-/// mean relative error of KE/KE0 against e^{2bt} over t <= 0.5 is 69.3 %: the kinetic energy
-/// follows the exact decay to t = 0.05, then collapses (0.14 of KE0 at t = 0.12 against 0.83)
-/// while the density error grows to 6 % (the Mach number is 0.1, which allows ~1 %). The
-/// collapse is the same at 40 particles over the period (0.18 at t = 0.12), with the cubic
-/// spline, with clamped negative pressure, with mu = 0 and with c0 = 20 or 40 U (earlier,
-/// and deeper), so it is the method, not the resolution: summation density with Tait's
-/// equation and no background pressure or particle shifting (pysph's Taylor-Green runs use
-/// a transport-velocity formulation with a background pressure for this reason). Asserted
-/// as the current state (69.3 % measured) until the solver has a remedy.
-const TG_BOUND_NOW: f64 = 0.75;
 
 // The adaptive dam break against the uniform fine run (issue #4): measured at 6 Large
 // particles across, continuity density, mean front difference over T <= 3: adaptive 4.65 %,
@@ -65,10 +59,9 @@ fn quick_matrix_meets_the_physics_bounds() {
     for (name, e) in errors(&rows, Case::Hydrostatic) {
         assert!(e < HYDROSTATIC_BOUND_10, "{name}: RMS pressure error {e}");
     }
-    // Taylor-Green decay (refdata analytic_taylor_green_2d_Re100.csv): see TG_BOUND_NOW.
+    // Taylor-Green decay (refdata analytic_taylor_green_2d_Re100.csv): see TG_REQUIRED.
     for (name, e) in errors(&rows, Case::TaylorGreen) {
-        println!("Taylor-Green: required {TG_REQUIRED}, asserted {TG_BOUND_NOW} (FIXME)");
-        assert!(e < TG_BOUND_NOW, "{name}: mean relative KE decay error {e}");
+        assert!(e < TG_REQUIRED, "{name}: mean relative KE decay error {e}");
     }
     // Issue #4: the adaptive run's front is closer to the fine run's than the coarse run's.
     let adaptive = |sizes| {
