@@ -67,11 +67,9 @@ fn defaults() {
 /// Bad values name the key, the value and what is allowed.
 #[test]
 fn bad_values_are_named() {
-    let bad = |table: &str| {
-        Scene::from_toml_str(&format!("{SMALL}\n{table}\n"))
-            .err()
-            .expect("refused")
-            .to_string()
+    let bad = |table: &str| match Scene::from_toml_str(&format!("{SMALL}\n{table}\n")) {
+        Ok(_) => panic!("{table}: must be refused"),
+        Err(e) => e.to_string(),
     };
     let e = bad("[checks]\nenergy_gain = -0.1");
     assert!(
