@@ -21,8 +21,7 @@
 //! What the energy check does not count, and where it therefore must stay off: surface
 //! tension's surface energy (a merging droplet turns it into kinetic energy), forces added with
 //! [`crate::Simulation::add_force`], the energy a split or merge adds or removes, and that of
-//! particle shifting's velocity correction ([`crate::shifting`]; within 5 % on the
-//! Taylor–Green vortex, whose viscous loss is far larger). A domain
+//! particle shifting's velocity correction ([`crate::shifting`], not measured). A domain
 //! periodic along gravity has no potential energy, so it is refused there.
 
 use crate::energy;
