@@ -656,11 +656,22 @@ pub fn decide(
     )
 }
 
+/// Clearance of a child from every wall particle, in wall sampling spacings. A wall sampled
+/// on a lattice of spacing `s` has its surface `s / 2` in front of the first layer; a point on
+/// the surface midway between four wall particles is `sqrt(3) / 2 s` from each, so a
+/// clearance of `sqrt(3) / 2` leaves no point behind the surface.
+const WALL_CLEARANCE: Real = 0.866;
+
 /// Shrinks the child radius of splits next to walls, and drops the splits of parents too close
-/// to a wall for children to fit ([`wall_safe_split_radius`]: every child at least the wall's
-/// sampling spacing `cbrt(V_b)` from every wall particle; children at least a quarter of the
-/// Small spacing from their parent). The walls within a parent's support are those of its
-/// wall list; without lists (a pass before this one changed the store) nothing changes.
+/// to a wall for children to fit ([`wall_safe_split_radius`]: every child at least
+/// [`WALL_CLEARANCE`] wall sampling spacings `cbrt(V_b)` from every wall particle, i.e. not
+/// behind the wall surface; children at least a quarter of the Small spacing from their
+/// parent). The walls within a parent's support are those of its wall list; without lists (a
+/// pass before this one changed the store) nothing changes. Measured on the adaptive Martin &
+/// Moyce run (8 across, to t = 0.08 s): children born behind a wall surface 468 without this,
+/// 25 with it; a clearance of a whole wall spacing left none but packed the children of the
+/// first layer and raised the adaptive front difference to the fine run from 4.65 % to
+/// 8.26 % (`sph bench accuracy --quick`); with this clearance it is 4.83 %.
 fn keep_children_off_walls(
     ctx: &StepContext<'_>,
     p: &Particles,
@@ -679,7 +690,7 @@ fn keep_children_off_walls(
             let near = bnb.of(i).iter().map(|&b| {
                 let b = b as usize;
                 let d = domain.separation(p.x[i], walls.x[b]).length();
-                (d, walls.volume[b].cbrt())
+                (d, WALL_CLEARANCE * walls.volume[b].cbrt())
             });
             wall_safe_split_radius(radius, near, min_radius)
         })
