@@ -3,20 +3,13 @@
 //! from Tait's equation (eq 13). In a multi-fluid scene the sum is the rest-volume number
 //! density of [`crate::multifluid`] (Solenthaler & Pajarola 2008), through [`Summation`].
 
-// Lane loops index several arrays by the lane number (`crate::lanes`).
-#![allow(clippy::needless_range_loop)]
-
 use crate::boundary::Boundary;
-use crate::domain::Domain;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, LaneSum, keep, norm2, put3};
-use crate::math::{Real, Vec3};
+use crate::kernel::{Kernel, outside_pair_support, pair_pass};
+use crate::math::Real;
 use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
-use crate::particles::Layer;
 use crate::particles::Particles;
-use crate::simd::{ParticleMap, par_map};
 use rayon::prelude::*;
 
 /// Computes `density` and `pressure` of every particle; `theta` is scratch for the rest
@@ -53,112 +46,53 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     bnb: &NeighborLists,
     p: &mut Particles,
 ) {
+    let domain = &params.domain;
+    let (x, layer, material) = (&p.x, &p.layer, &p.material);
     // Eq 4 weighs by mass; the multi-fluid form by rest volume (`crate::multifluid`).
-    let s = Summation::new(table, &p.mass, &p.material, theta);
-    let map = DensityPass::<K, PERIODIC, SINGLE> {
-        k,
-        domain: &params.domain,
-        multi: table.multi,
-        nb,
-        boundary,
-        bnb,
-        x: &p.x,
-        layer: &p.layer,
-        material: &p.material,
-        s: &s,
-    };
-    par_map(&map, &mut p.density);
-    let (rho, material) = (&p.density, &p.material);
-    p.pressure.par_iter_mut().enumerate().for_each(|(i, pr)| {
-        let m = if table.multi { material[i] as usize } else { 0 };
-        *pr = table.eos[m].pressure(rho[i]);
-    });
-}
-
-/// The density pass: everything one particle's density reads.
-struct DensityPass<'a, K, const PERIODIC: bool, const SINGLE: bool> {
-    k: &'a [K; 2],
-    domain: &'a Domain,
-    multi: bool,
-    nb: &'a NeighborLists,
-    boundary: &'a Boundary,
-    bnb: &'a NeighborLists,
-    x: &'a [Vec3],
-    layer: &'a [Layer],
-    material: &'a [u16],
-    s: &'a Summation<'a>,
-}
-
-impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
-    for DensityPass<'_, K, PERIODIC, SINGLE>
-{
-    type Out = Real;
-
-    #[inline(always)]
-    fn at(&self, i: usize) -> Real {
-        let (k, x, weight) = (self.k, self.x, self.s.weight);
-        let ki = &k[self.layer[i].index()];
-        let xi = x[i];
-        let hi = ki.support();
-        let hi2 = hi * hi;
-        // Pairs LANES at a time (`crate::lanes`); each lane loop is straight-line code.
-        let mut fluid = LaneSum::default();
-        for chunk in self.nb.of(i).chunks(LANES) {
-            let mut xij = [[0.0; LANES]; 3];
-            let (mut mj, mut small) = ([0.0; LANES], [false; LANES]);
-            for (l, &j) in chunk.iter().enumerate() {
+    let s = Summation::new(table, &p.mass, material, theta);
+    let mass = s.weight;
+    p.density
+        .par_iter_mut()
+        .zip(p.pressure.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (rho, pr))| {
+            let ki = &k[layer[i].index()];
+            let xi = x[i];
+            let mut sum = mass[i] * ki.w_zero();
+            let hi = ki.support();
+            let hi2 = hi * hi;
+            for &j in nb.of(i) {
                 let j = j as usize;
-                put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
-                mj[l] = weight[j];
-                small[l] = !SINGLE && self.layer[j] == Layer::Small;
-            }
-            let mut t = [0.0; LANES];
-            for l in 0..LANES {
-                let d2 = norm2(&xij, l);
+                let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
+                // Out of range (superset lists with a skin): the term is exactly zero.
+                if outside_pair_support::<K, SINGLE>(ki, &k[layer[j].index()], hi2, d2) {
+                    continue;
+                }
                 let r = d2.sqrt();
                 let wi = ki.w(r);
-                t[l] = if SINGLE {
-                    // Superset lists with a Verlet skin hold pairs out of range.
-                    keep(d2 < hi2, mj[l] * wi)
+                // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
+                let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
+                // One layer: `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
+                sum += if SINGLE {
+                    mass[j] * wi
                 } else {
-                    // Both layers' kernels, then the neighbour's: a select, not a branch.
-                    let (w0, w1) = (k[0].w(r), k[1].w(r));
-                    let (h0, h1) = (k[0].support(), k[1].support());
-                    let h = hi.max(if small[l] { h1 } else { h0 });
-                    let wj = if small[l] { w1 } else { w0 };
-                    keep(d2 < h * h, mj[l] * 0.5 * (wi + wj))
+                    mass[j] * 0.5 * (wi + wj)
                 };
             }
-            fluid.add(&t);
-        }
-        let mut wall = LaneSum::default();
-        for chunk in self.bnb.of(i).chunks(LANES) {
-            let mut xib = [[0.0; LANES]; 3];
-            let mut vol = [0.0; LANES];
-            for (l, &b) in chunk.iter().enumerate() {
+            let mut wall = 0.0;
+            for &b in bnb.of(i) {
                 let b = b as usize;
-                put3(
-                    &mut xib,
-                    l,
-                    self.domain
-                        .separation_as::<PERIODIC>(xi, self.boundary.x[b]),
-                );
-                vol[l] = self.boundary.volume[b];
+                let d2 = domain
+                    .separation_as::<PERIODIC>(xi, boundary.x[b])
+                    .length_squared();
+                if d2 >= hi2 {
+                    continue;
+                }
+                wall += boundary.volume[b] * ki.w(d2.sqrt());
             }
-            let mut t = [0.0; LANES];
-            for l in 0..LANES {
-                let d2 = norm2(&xib, l);
-                t[l] = keep(d2 < hi2, vol[l] * ki.w(d2.sqrt()));
-            }
-            wall.add(&t);
-        }
-        let sum = weight[i] * ki.w_zero() + fluid.total();
-        // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.
-        let m = if self.multi {
-            self.material[i] as usize
-        } else {
-            0
-        };
-        self.s.sum_scale[m] * sum + self.s.wall_scale[m] * wall.total()
-    }
+            // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.
+            let m = if table.multi { material[i] as usize } else { 0 };
+            *rho = s.sum_scale[m] * sum + s.wall_scale[m] * wall;
+            *pr = table.eos[m].pressure(*rho);
+        });
 }

@@ -2,7 +2,7 @@
 //!
 //! A pair loop written one neighbour at a time is a chain of dependent additions into one
 //! accumulator, with a square root and divisions on the critical path: the CPU waits on
-//! latencies. The pair loops of the density and force passes instead gather
+//! latencies. The force pass's pair loops instead gather
 //! [`LANES`] neighbours into small arrays, evaluate the pair terms lane by lane in straight-line
 //! code the compiler turns into vector instructions, and add each lane into its own partial
 //! sum ([`LaneSum`], [`LaneSum3`]); the partial sums are added at the end in a fixed order.
