@@ -78,17 +78,23 @@ pub fn measure_where(
         .map(|k| Elastic::new(&params.material_fluid(k as u16)))
         .collect();
     let multi = params.multi_fluid();
-    let n = p.len();
-    let part = |f: &(dyn Fn(usize) -> Real + Sync)| {
-        reduce::sum_idx(n, |i| if include(i) { p.mass[i] * f(i) } else { 0.0 })
-    };
+    // One pass; each component is summed in the same fixed order as a sum of its own.
+    let sums = reduce::sum_vec(p.len(), |i| {
+        if !include(i) {
+            return Vec3::ZERO;
+        }
+        let k = if multi { p.material[i] as usize } else { 0 };
+        let e = Vec3::new(
+            0.5 * p.v[i].length_squared(),
+            -g.dot(p.x[i]),
+            eos[k].per_mass(p.density[i]),
+        );
+        e * p.mass[i]
+    });
     Energy {
-        kinetic: part(&|i| 0.5 * p.v[i].length_squared()),
-        potential: part(&|i| -g.dot(p.x[i])),
-        elastic: part(&|i| {
-            let k = if multi { p.material[i] as usize } else { 0 };
-            eos[k].per_mass(p.density[i])
-        }),
+        kinetic: sums.x,
+        potential: sums.y,
+        elastic: sums.z,
     }
 }
 
@@ -102,11 +108,15 @@ pub fn measure(params: &SimParams, g: Vec3, p: &Particles) -> Energy {
 /// Unlike [`Energy::total`] it does not depend on the origin; [`crate::checks`] states its
 /// tolerance as a fraction of it.
 pub fn free_energy(e: &Energy, g: Vec3, p: &Particles) -> Real {
-    let n = p.len();
-    let lowest = reduce::max_idx(n, |i| g.dot(p.x[i]));
+    use rayon::prelude::*;
+    // The lowest particle has the largest g . x (a max is exact: no order dependence;
+    // `reduce::max_idx` starts from 0, which would measure from the origin instead).
+    let lowest = (p.x.par_iter())
+        .map(|x| g.dot(*x))
+        .reduce(|| Real::NEG_INFINITY, Real::max);
     let mass = p.total_mass();
     // -g.x_i - min_i(-g.x) = -g.x_i + max_i(g.x).
-    let above = if n == 0 {
+    let above = if p.is_empty() {
         0.0
     } else {
         e.potential + mass * lowest
@@ -136,5 +146,26 @@ mod tests {
             .sum();
         assert!((e.per_mass(b) - integral).abs() < 1e-6 * integral);
         assert_eq!(e.per_mass(1000.0), 0.0);
+    }
+
+    /// The free energy of a resting column is its potential energy above the lowest
+    /// particle, wherever the origin is: two unit masses 1 m apart above z = 5 m hold `g` J.
+    #[test]
+    fn free_energy_is_measured_from_the_lowest_particle() {
+        let mut p = Particles::new();
+        for z in [5.0, 6.0] {
+            p.push(crate::NewParticle {
+                x: Vec3::new(0.0, 0.0, z),
+                v: Vec3::ZERO,
+                mass: 1.0,
+                layer: crate::Layer::Large,
+                material: 0,
+                density: 1000.0,
+            });
+        }
+        let params = SimParams::new(crate::Domain::new(Vec3::ZERO, Vec3::splat(10.0)), 0.1);
+        let e = measure(&params, params.gravity, &p);
+        let free = free_energy(&e, params.gravity, &p);
+        assert!((free - 9.81).abs() < 1e-12, "{free} J, {e:?}");
     }
 }
