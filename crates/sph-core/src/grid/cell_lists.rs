@@ -188,17 +188,29 @@ struct Walk<'a, F> {
     static_grid: &'a NeighborGrid,
     static_x: &'a [Vec3],
     image: Image,
-    /// `reach[a][b]`: the farthest ring of the stencil ([`super::Stencil::rings`]) where a
-    /// point of class `b` can be a neighbour of a query of class `a`; `reach[a][nc]` the same
-    /// for a static point, `reach[a][nc + 1]` the farthest over all classes.
-    reach: [[u8; 4]; 2],
+    /// Per query class, how far into the stencil its neighbours can lie.
+    reach: [Reach; 2],
+}
+
+/// The farthest rings of the stencil ([`super::Stencil::rings`]) where a neighbour of a query
+/// of one class can lie.
+#[derive(Clone, Copy, Default)]
+struct Reach {
+    /// For a point of each class.
+    class: [u8; 2],
+    /// For a static point.
+    wall: u8,
+    /// For a point of any class (rings up to it are kept whole).
+    every: u8,
+    /// For a point of some class (rings beyond it are skipped).
+    some: u8,
 }
 
 impl<F: Fn(usize) -> usize> Walk<'_, F> {
     /// The fluid and static lists of the points of `cells` (consecutive in Morton order).
     ///
     /// A query of class `a` gets one candidate buffer per cell: the points of the stencil's
-    /// cells in visiting order, each kept if its ring is within `reach[a][its class]` (a
+    /// cells in visiting order, each kept if its ring is within `reach[a].class[its class]` (a
     /// point farther away cannot pass the radius test). On a one-class grid (reach 1)
     /// every point is kept.
     #[inline(always)]
@@ -229,17 +241,17 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                         own[a] = f.len();
                     }
                     let from = f.len();
-                    if ring <= reach[..nc].iter().copied().min().unwrap_or(0) {
+                    if ring <= reach.every {
                         f.push_span(x, grid.cell_span(c));
-                    } else if ring <= reach[nc + 1] {
-                        f.push_span_if(x, grid.cell_span(c), |j| ring <= reach[class(j)]);
+                    } else if ring <= reach.some {
+                        f.push_span_if(x, grid.cell_span(c), |j| ring <= reach.class[class(j)]);
                     }
                     if !self.single {
                         let row = &r2[a * nc..(a + 1) * nc];
                         let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
                         f.r2.extend(lims);
                     }
-                    if ring <= reach[nc] {
+                    if ring <= reach.wall {
                         w.push_points(self.static_x, self.static_grid.cell_points(c));
                     }
                 }
@@ -309,14 +321,15 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
             .max()
             .unwrap_or(0)
     };
-    let mut reach = [[0u8; 4]; 2];
-    for a in 0..nc {
+    let mut reach = [Reach::default(); 2];
+    for (a, r) in reach.iter_mut().enumerate().take(nc) {
         let ra = radius[a].max(0.0);
-        for b in 0..nc {
-            reach[a][b] = ring_reach(ra.max(radius[b]));
+        for (rc, &rb) in r.class.iter_mut().zip(radius) {
+            *rc = ring_reach(ra.max(rb));
         }
-        reach[a][nc] = ring_reach(ra);
-        reach[a][nc + 1] = reach[a][..=nc].iter().copied().max().unwrap_or(0);
+        r.wall = ring_reach(ra);
+        r.every = r.class[..nc].iter().copied().min().unwrap_or(0);
+        r.some = r.class[..nc].iter().copied().max().unwrap_or(0);
     }
     let walk = Walk {
         grid,
