@@ -19,18 +19,24 @@ const SIZES: [(&str, usize); 1] = [("smoke", 6)];
 /// Steps taken before measuring, so the column has started to move.
 const WARMUP_STEPS: usize = if cfg!(test) { 2 } else { 20 };
 
-/// The four benches of one size.
+/// The benches of one size: each pass on the default simulation (Verlet lists of skin
+/// 0.2 h, `SimParams::neighbor_skin`), the full neighbour rebuild on lists without a skin
+/// (on the skin simulation a repeated search only filters), and a full step of each.
 pub fn passes(c: &mut Criterion) {
     for (label, across) in SIZES {
         let mut sim = dam_break(across);
+        let mut exact = dam_break(across);
+        exact.set_neighbor_skin(0.0).expect("valid skin");
         for _ in 0..WARMUP_STEPS {
             sim.step().expect("the dam break is stable");
+            exact.step().expect("the dam break is stable");
         }
         let n = sim.particles().len();
         eprintln!(
-            "dam break {label}: {n} fluid, {} boundary particles, {:.0} bytes per fluid particle",
+            "dam break {label}: {n} fluid, {} boundary particles, {:.0} bytes per fluid particle ({:.0} without a skin)",
             sim.boundary().len(),
-            sim.memory_bytes() as f64 / n as f64
+            sim.memory_bytes() as f64 / n as f64,
+            exact.memory_bytes() as f64 / n as f64
         );
         let mut g = c.benchmark_group(format!("dam_break_{label}"));
         g.throughput(Throughput::Elements(n as u64));
@@ -39,7 +45,10 @@ pub fn passes(c: &mut Criterion) {
                 .warm_up_time(Duration::from_secs(2))
                 .measurement_time(Duration::from_secs(8));
         }
-        g.bench_function(BenchmarkId::from_parameter("neighbour_search"), |b| {
+        g.bench_function(BenchmarkId::from_parameter("neighbour_rebuild"), |b| {
+            b.iter(|| exact.bench_neighbor_search())
+        });
+        g.bench_function(BenchmarkId::from_parameter("neighbour_filter"), |b| {
             b.iter(|| sim.bench_neighbor_search())
         });
         g.bench_function(BenchmarkId::from_parameter("density"), |b| {
@@ -51,16 +60,8 @@ pub fn passes(c: &mut Criterion) {
         g.bench_function(BenchmarkId::from_parameter("step"), |b| {
             b.iter(|| sim.step().expect("the dam break is stable"))
         });
-        // The same step with Verlet lists of skin 0.1 h (rebuilt when a particle has moved
-        // 0.05 h): round-off differs from the plain step (see `set_neighbor_skin`).
-        let mut skin = dam_break(across);
-        let h = skin.layers().support[0];
-        skin.set_neighbor_skin(0.1 * h).expect("valid skin");
-        for _ in 0..WARMUP_STEPS {
-            skin.step().expect("the dam break is stable");
-        }
-        g.bench_function(BenchmarkId::from_parameter("step_skin_0.1h"), |b| {
-            b.iter(|| skin.step().expect("the dam break is stable"))
+        g.bench_function(BenchmarkId::from_parameter("step_no_skin"), |b| {
+            b.iter(|| exact.step().expect("the dam break is stable"))
         });
         g.finish();
     }

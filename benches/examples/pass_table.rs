@@ -16,14 +16,12 @@ fn main() {
     let steps = args.get(1).copied().unwrap_or(50);
     let warmup = args.get(2).copied().unwrap_or(5);
     let mut sim = dam_break(across);
-    // SKIN: Verlet skin as a fraction of the support (0 or unset: lists every step).
-    let skin: f64 = std::env::var("SKIN")
-        .ok()
-        .map_or(0.0, |s| s.parse().expect("SKIN"));
-    if skin > 0.0 {
-        let h = sim.layers().support[0];
-        sim.set_neighbor_skin(skin * h).expect("valid skin");
+    // SKIN: Verlet skin as a fraction of the support (unset: the default; 0: lists every step).
+    if let Ok(s) = std::env::var("SKIN") {
+        sim.set_neighbor_skin(s.parse().expect("SKIN"))
+            .expect("valid skin");
     }
+    let skin = sim.params().neighbor_skin;
     for _ in 0..warmup {
         sim.step().expect("stable");
     }

@@ -177,8 +177,15 @@ pub struct SimParams {
     pub density_method: DensityMethod,
     /// Wall pressure model.
     pub boundary_model: BoundaryModel,
-    /// Re-sort the particle store by Morton order every this many steps (0 = never).
+    /// Re-sort the particle store by Morton order every this many steps (0 = never); with a
+    /// neighbour skin, at every list rebuild.
     pub resort_every: u32,
+    /// Verlet skin of the neighbour lists, as a fraction of the smallest support present
+    /// (default 0.2; 0 builds the lists every step). Lists of radius `support + skin` are
+    /// rebuilt when a particle has moved half the skin and filtered to the exact pairs every
+    /// step: fewer candidates tested per step (dam break at 120k, 2 threads, in the collapse:
+    /// 90 -> 63 ms per step) for about 250 more bytes per particle.
+    pub neighbor_skin: Real,
 }
 
 /// An invalid parameter: names the field, the value and what is allowed.
@@ -247,6 +254,7 @@ impl SimParams {
             density_method: DensityMethod::default(),
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
+            neighbor_skin: 0.2,
         }
     }
 
@@ -310,6 +318,13 @@ impl SimParams {
         }
         positive("time.cfl_limit", self.cfl_limit)?;
         positive("max_compression", self.max_compression)?;
+        if !(0.0..=1.0).contains(&self.neighbor_skin) {
+            return Err(ParamError::new(
+                "fluid.neighbor_skin",
+                self.neighbor_skin,
+                "must be in [0, 1] (a fraction of the support; 0 = lists every step)",
+            ));
+        }
         if let DensityMethod::Continuity { diffusion } = self.density_method
             && !(0.0..=1.0).contains(&diffusion)
         {

@@ -80,12 +80,12 @@ pub struct Simulation {
     materials: MaterialTable,
     /// Scratch of the multi-fluid density: rest volumes `m / rho0_k`.
     rest_volume: Vec<Real>,
-    /// Verlet skin (m), 0 = lists rebuilt every step ([`Simulation::set_neighbor_skin`]).
-    skin: Real,
-    /// With a skin: lists of radius `support + skin`, fluid and wall.
-    verlet: Option<(NeighborLists, NeighborLists)>,
-    /// With a skin: positions when `verlet` was built.
-    verlet_x: Vec<Vec3>,
+    /// Verlet lists of the last rebuild ([`SimParams::neighbor_skin`]); `None` when the lists
+    /// are rebuilt at the next step.
+    verlet: Option<Verlet>,
+    /// Whether the last step split, merged or removed particles: the next rebuild is then
+    /// made without a skin (lists that the next event would throw away again).
+    events_last_step: bool,
     /// Scratch: the per-particle status of the advection pass (see `step`).
     status: Vec<u8>,
     /// Number of neighbour-list rebuilds (every step without a skin).
@@ -126,9 +126,8 @@ impl Simulation {
             p_over_rho2: Vec::new(),
             materials,
             rest_volume: Vec::new(),
-            skin: 0.0,
             verlet: None,
-            verlet_x: Vec::new(),
+            events_last_step: false,
             status: Vec::new(),
             rebuilds: 0,
             forces: Vec::new(),
@@ -173,30 +172,13 @@ impl Simulation {
         &mut self.particles
     }
 
-    /// Builds the neighbour lists with a skin (Verlet lists): lists of radius `support + skin`
-    /// are rebuilt only when some particle has moved more than `skin / 2` since the last
-    /// build (or particles were added, removed or edited), and every step filters them to the
-    /// exact neighbour sets, so every pass sees the same pairs as without a skin. The store is
-    /// re-sorted at rebuilds only (when `resort_every > 0`). `skin = 0` (the default) rebuilds
-    /// every step.
-    ///
-    /// A pair's place in its list is the cell-walk order at the last rebuild rather than at
-    /// this step, and the cells are `support + skin` wide, so results differ from those
-    /// without a skin by round-off (sums in another order); they stay bitwise identical for
-    /// any thread count.
+    /// Sets [`SimParams::neighbor_skin`] (a fraction of the support; 0 rebuilds the lists
+    /// every step).
     pub fn set_neighbor_skin(&mut self, skin: Real) -> Result<(), crate::BuildError> {
-        if !(skin.is_finite() && skin >= 0.0) {
-            return Err(crate::ParamError::new(
-                "neighbor_skin",
-                skin,
-                "must be a finite number >= 0",
-            )
-            .into());
-        }
-        let cell = self.layers.max_support() + skin;
-        let grid = NeighborGrid::new(self.params.domain, cell)?;
-        self.set_grid(grid, (cell, cell));
-        self.skin = skin;
+        let mut params = self.params.clone();
+        params.neighbor_skin = skin;
+        params.validate()?;
+        self.params = params;
         self.verlet = None;
         Ok(())
     }
@@ -216,29 +198,39 @@ impl Simulation {
     /// break, all split, n = 8: 47 ms against 4.5 ms per search at the same count). With both
     /// layers present the cells have the Small support and a 5x5x5 stencil
     /// ([`NeighborGrid::with_radius`]); a Small query visits only the Large points of the
-    /// outer ring. Changes only when a layer appears or disappears; if the finer grid would
-    /// have too many cells, the full-support one (validated at build) stays.
-    fn fit_grid_to_layers(&mut self) {
+    /// outer ring. Changes only when a layer appears or disappears or the skin changes; if the
+    /// finer grid would have too many cells, the full-support one stays, and if no grid holds
+    /// the skin (a periodic axis shorter than twice the widened radius) the lists go without
+    /// one. Returns the skin the grid holds.
+    fn fit_grid_to_layers(&mut self, skin: Real) -> Real {
+        let (h, radius) = self.supports_present();
+        let want = (h + skin, radius + skin);
+        if want == self.grid_cell {
+            return skin;
+        }
+        let full = self.layers.max_support() + skin;
+        let fitted = NeighborGrid::with_radius(self.params.domain, want.0, want.1)
+            .map(|g| (g, want))
+            .or_else(|_| NeighborGrid::new(self.params.domain, full).map(|g| (g, (full, full))));
+        match fitted {
+            Ok((grid, cell)) => {
+                if cell != self.grid_cell {
+                    self.set_grid(grid, cell);
+                }
+                skin
+            }
+            Err(_) if skin > 0.0 => self.fit_grid_to_layers(0.0),
+            Err(e) => panic!("the full-support grid was validated at build: {e}"),
+        }
+    }
+
+    /// The smallest and the largest support of the layers present.
+    fn supports_present(&self) -> (Real, Real) {
         let support = self.layers.support;
-        let (h, radius) = match self.particles.count_per_layer() {
+        match self.particles.count_per_layer() {
             [_, 0] => (support[0], support[0]),
             [0, _] => (support[1], support[1]),
             _ => (support[0].min(support[1]), self.layers.max_support()),
-        };
-        let full = self.layers.max_support() + self.skin;
-        let want = (h + self.skin, radius + self.skin);
-        if want == self.grid_cell {
-            return;
-        }
-        let (grid, cell) = match NeighborGrid::with_radius(self.params.domain, want.0, want.1) {
-            Ok(g) => (g, want),
-            Err(_) => (
-                NeighborGrid::new(self.params.domain, full).expect("validated at build"),
-                (full, full),
-            ),
-        };
-        if cell != self.grid_cell {
-            self.set_grid(grid, cell);
         }
     }
 
@@ -307,13 +299,10 @@ impl Simulation {
         self.timings.clear();
     }
 
-    /// The neighbour lists of the last step (with a skin and no extra passes or forces, the
-    /// superset lists of the last rebuild; [`Simulation::set_neighbor_skin`]).
+    /// The neighbour lists of the last step (exact: with a skin, filtered from the superset
+    /// lists).
     pub fn neighbor_lists(&self) -> &NeighborLists {
-        match &self.verlet {
-            Some((v, _)) if self.forces.is_empty() && self.passes.is_empty() => v,
-            _ => &self.neighbors,
-        }
+        &self.neighbors
     }
 
     /// Names of the passes and forces that are built, in pipeline order.
@@ -351,11 +340,7 @@ impl Simulation {
             + self.boundary_neighbors.memory_bytes()
             + self.wall_to_fluid.memory_bytes()
             + self.p_over_rho2.capacity() * std::mem::size_of::<Real>()
-            + self.verlet_x.capacity() * std::mem::size_of::<Vec3>()
-            + self
-                .verlet
-                .as_ref()
-                .map_or(0, |(a, b)| a.memory_bytes() + b.memory_bytes())
+            + self.verlet.as_ref().map_or(0, Verlet::memory_bytes)
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).
@@ -462,29 +447,43 @@ impl Simulation {
         }
     }
 
-    /// Whether the Verlet lists must be rebuilt: none yet, other particles, or some particle
+    /// Whether the lists must be rebuilt: no Verlet lists, other particles, or some particle
     /// moved `skin / 2` or more (less a margin for round-off) since they were built.
     fn verlet_stale(&self) -> bool {
         let x = &self.particles.x;
-        if self.verlet.is_none() || self.verlet_x.len() != x.len() {
+        let Some(v) = &self.verlet else {
+            return true;
+        };
+        if v.x.len() != x.len() {
             return true;
         }
         let d = &self.params.domain;
-        let half = 0.5 * self.skin * (1.0 - 1e-9);
-        let x0 = &self.verlet_x;
-        let max2 = reduce::max_idx(x.len(), |i| d.separation(x[i], x0[i]).length_squared());
+        let half = 0.5 * v.skin * (1.0 - 1e-9);
+        let max2 = reduce::max_idx(x.len(), |i| d.separation(x[i], v.x[i]).length_squared());
         max2 >= half * half
     }
 
+    /// The lists of this step. Without a skin they are built every step. With one
+    /// ([`SimParams::neighbor_skin`]: Verlet lists, as molecular dynamics codes keep them),
+    /// lists of radius `support + skin` are built when some particle has moved half the skin
+    /// since the last build, and every step filters them to the exact lists of radius
+    /// `support` (testing ~1.3-1.7 x the neighbours instead of the stencil's candidates), so
+    /// every pass sees the pairs it would see without a skin. The store is re-sorted at
+    /// rebuilds (when `resort_every > 0`). After a step that split, merged or removed
+    /// particles, lists are built without a skin: the next event would discard them.
     fn neighbor_search(&mut self) {
         let t = Instant::now();
-        let verlet = self.skin > 0.0;
-        let rebuild = !verlet || self.verlet_stale();
+        let rebuild = self.verlet_stale();
+        let mut skin = if self.events_last_step {
+            0.0
+        } else {
+            self.params.neighbor_skin * self.supports_present().0
+        };
         if rebuild {
-            self.fit_grid_to_layers();
+            skin = self.fit_grid_to_layers(skin);
             self.grid.update(&self.particles.x);
             let every = self.params.resort_every as u64;
-            if every > 0 && (verlet || self.step.is_multiple_of(every)) {
+            if every > 0 && (skin > 0.0 || self.step.is_multiple_of(every)) {
                 self.particles.permute(self.grid.order());
                 self.grid.points_reordered();
             }
@@ -494,9 +493,7 @@ impl Simulation {
         // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
-        let skin = self.skin;
         let support = self.layers.support;
-        let wide = support.map(|h| h + skin);
         // One layer present: one radius class, no per-candidate class lookup.
         let (classes, radii): (LayerClass, std::ops::Range<usize>) =
             match self.particles.count_per_layer() {
@@ -505,53 +502,46 @@ impl Simulation {
                 _ => (|l, i| l[i].index(), 0..2),
             };
         let class = |i: usize| classes(layer, i);
+        let adami =
+            self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
         if rebuild {
-            let r = if verlet {
-                &wide[radii.clone()]
-            } else {
-                &support[radii.clone()]
-            };
+            let wide = support.map(|h| h + skin);
             let lists = NeighborLists::build_with_static(
                 &self.grid,
                 x,
                 class,
-                r,
+                &wide[radii.clone()],
                 &self.boundary_grid,
                 &self.boundary.x,
             );
-            if verlet {
-                self.verlet = Some(lists);
-                self.verlet_x.clone_from(x);
+            // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
+            // pairs out of range (compact kernels: they add exactly zero).
+            if adami {
+                self.wall_to_fluid =
+                    lists
+                        .1
+                        .transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
+            }
+            if skin > 0.0 {
+                self.verlet = Some(Verlet {
+                    fluid: lists.0,
+                    wall: lists.1,
+                    x: x.clone(),
+                    skin,
+                });
             } else {
                 (self.neighbors, self.boundary_neighbors) = lists;
+                self.verlet = None;
             }
         }
-        let adami =
-            self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
-        if let Some((v, vs)) = &self.verlet {
-            // The density, force and wall-pressure passes take the superset lists: a pair out
-            // of range adds exactly zero (compact kernels), and they skip it. Passes and
-            // forces of other modules get exact lists, filtered every step.
-            if !self.forces.is_empty() || !self.passes.is_empty() {
-                (self.neighbors, self.boundary_neighbors) = NeighborLists::filter_with_static(
-                    v,
-                    vs,
-                    &self.params.domain,
-                    x,
-                    class,
-                    &support[radii],
-                    &self.boundary.x,
-                );
-            }
-            if rebuild && adami {
-                self.wall_to_fluid =
-                    vs.transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
-            }
-        } else if adami {
-            self.wall_to_fluid = self.boundary_neighbors.transpose(
-                self.boundary.len(),
-                &self.grid,
+        if let Some(v) = &self.verlet {
+            (self.neighbors, self.boundary_neighbors) = NeighborLists::filter_with_static(
+                &v.fluid,
+                &v.wall,
+                &self.params.domain,
                 x,
+                class,
+                &support[radii],
                 &self.boundary.x,
             );
         }
@@ -568,7 +558,7 @@ impl Simulation {
         let gravity = self.params.gravity_at(self.time);
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
             match self.params.density_method {
                 DensityMethod::Summation => density_and_pressure(&k, &self.params, &self.materials, &mut self.rest_volume, nb, &self.boundary, bnb, &mut self.particles),
                 // The force pass's scratch is free until the force pass.
@@ -594,14 +584,15 @@ impl Simulation {
         let kernel = self.params.kernel;
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
-            let (nb, bnb) = pass_lists(&self.verlet, &self.neighbors, &self.boundary_neighbors);
+            let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
             internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
     }
 
     /// Benchmark hook: the neighbour search of a step (grid update, the Morton re-sort when
-    /// the step count is due, the lists) on the current state, without stepping. For the
+    /// the step count is due, the lists; with a skin, the filter and a rebuild only when the
+    /// lists are stale) on the current state, without stepping. For the
     /// per-pass benchmarks of `sph-benches`; a simulation is advanced only by
     /// [`Simulation::step`].
     pub fn bench_neighbor_search(&mut self) {
@@ -647,6 +638,7 @@ impl Simulation {
             lists_valid &= self.particles.len() == n0 && o.splits == 0 && o.merges == 0;
             if !lists_valid {
                 self.verlet = None;
+                self.events_last_step = true;
             }
         }
         Ok(outcome)
@@ -674,6 +666,7 @@ impl Simulation {
             }
         }
         self.neighbor_search();
+        self.events_last_step = false;
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
         // Density and pressure (eqs 4, 13), then the wall pressure.
@@ -780,6 +773,7 @@ impl Simulation {
             let keep: Vec<bool> = status.iter().map(|&s| s != 3).collect();
             self.particles.retain(&keep);
             self.verlet = None;
+            self.events_last_step = true;
             self.removed_total += removed;
         }
         self.status = status;
@@ -832,14 +826,20 @@ type LayerClass = fn(&[Layer], usize) -> usize;
 
 /// The lists the built-in passes iterate: the Verlet supersets where there are any (the passes
 /// skip out-of-range pairs), else the exact lists.
-fn pass_lists<'a>(
-    verlet: &'a Option<(NeighborLists, NeighborLists)>,
-    nb: &'a NeighborLists,
-    bnb: &'a NeighborLists,
-) -> (&'a NeighborLists, &'a NeighborLists) {
-    match verlet {
-        Some((v, vs)) => (v, vs),
-        None => (nb, bnb),
+/// Verlet lists: the fluid and wall lists of radius `support + skin` and the positions they
+/// were built at.
+struct Verlet {
+    fluid: NeighborLists,
+    wall: NeighborLists,
+    x: Vec<Vec3>,
+    skin: Real,
+}
+
+impl Verlet {
+    fn memory_bytes(&self) -> usize {
+        self.fluid.memory_bytes()
+            + self.wall.memory_bytes()
+            + self.x.capacity() * std::mem::size_of::<Vec3>()
     }
 }
 

@@ -1,4 +1,4 @@
-//! Verlet lists (`Simulation::set_neighbor_skin`): results are bitwise identical for 1 and 2
+//! Verlet lists (`SimParams::neighbor_skin`): results are bitwise identical for 1 and 2
 //! threads, and differ from lists rebuilt every step only by round-off (sums in another order).
 
 use sph_core::{Domain, FluidBlock, Layer, SimParams, Simulation, SimulationBuilder, Solid, Vec3};
@@ -33,8 +33,7 @@ fn run(threads: usize, skin: f64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u32>, u64) {
         .unwrap();
     pool.install(|| {
         let mut sim = dam_break();
-        let h = sim.layers().support[0];
-        sim.set_neighbor_skin(skin * h).unwrap();
+        sim.set_neighbor_skin(skin).unwrap();
         for _ in 0..300 {
             sim.step().unwrap();
         }

@@ -215,6 +215,12 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         2.0,
         Range::closed(1.0, 5.0),
     );
+    let neighbor_skin = c.opt(
+        "fluid.neighbor_skin",
+        f.neighbor_skin,
+        SimParams::new(domain, spacing).neighbor_skin,
+        Range::closed(0.0, 1.0),
+    );
     let rest_density = c.opt(
         "fluid.rest_density",
         f.rest_density,
@@ -570,6 +576,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         KernelName::WendlandC2 => KernelKind::WendlandC2,
     };
     params.support_factor = support_factor;
+    params.neighbor_skin = neighbor_skin;
     params.split_count = split_count;
     params.gravity = gravity;
     params.time_stepping = time_stepping;

@@ -367,3 +367,118 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         })
         .collect()
 }
+
+/// What every block of [`filter_blocks`] reads.
+struct Filter<'a, F> {
+    lists: &'a super::NeighborLists,
+    static_lists: &'a super::NeighborLists,
+    x: &'a [Vec3],
+    class: F,
+    radius: &'a [Real],
+    r2: &'a [Real],
+    single: bool,
+    static_x: &'a [Vec3],
+    image: Image,
+}
+
+impl<F: Fn(usize) -> usize> Filter<'_, F> {
+    /// The exact lists of the points `range`: each superset list gathered into the candidate
+    /// buffers and put through the distance test of the cell walk, order kept.
+    #[inline(always)]
+    fn block<const PERIODIC: bool>(&self, range: Range<usize>) -> (Block, Block) {
+        let (x, class, r2, nc) = (self.x, &self.class, self.r2, self.radius.len());
+        let mut counts = Vec::with_capacity(range.len());
+        let mut idx = Vec::with_capacity(range.len() * 32);
+        let mut scounts = Vec::with_capacity(range.len());
+        let mut sidx = Vec::with_capacity(range.len() * 8);
+        let image = &self.image;
+        let d2 = |xi: Vec3, xj: Vec3| {
+            let dx = image.wrap::<PERIODIC>(0, xi.x - xj.x);
+            let dy = image.wrap::<PERIODIC>(1, xi.y - xj.y);
+            let dz = image.wrap::<PERIODIC>(2, xi.z - xj.z);
+            dx * dx + dy * dy + dz * dz
+        };
+        for i in range {
+            let xi = x[i];
+            let ci = class(i);
+            let ri = self.radius[ci].max(0.0);
+            let before = idx.len();
+            let cand = self.lists.of(i);
+            idx.resize(before + cand.len(), 0);
+            let mut len = before;
+            if self.single {
+                let lim = r2[ci * nc];
+                for &j in cand {
+                    idx[len] = j;
+                    len += usize::from(d2(xi, x[j as usize]) < lim);
+                }
+            } else {
+                let row = &r2[ci * nc..(ci + 1) * nc];
+                for &j in cand {
+                    idx[len] = j;
+                    len += usize::from(d2(xi, x[j as usize]) < row[class(j as usize)]);
+                }
+            }
+            idx.truncate(len);
+            counts.push((len - before) as u32);
+            let before = sidx.len();
+            let cand = self.static_lists.of(i);
+            sidx.resize(before + cand.len(), 0);
+            let mut len = before;
+            for &b in cand {
+                sidx[len] = b;
+                len += usize::from(d2(xi, self.static_x[b as usize]) < ri * ri);
+            }
+            sidx.truncate(len);
+            scounts.push((len - before) as u32);
+        }
+        ((counts, idx), (scounts, sidx))
+    }
+}
+
+/// One block of [`Filter::block`], as vectorised work.
+struct FilterTask<'w, 'a, F, const PERIODIC: bool>(&'w Filter<'a, F>, Range<usize>);
+
+impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, '_, F, PERIODIC> {
+    type Output = (Block, Block);
+    #[inline(always)]
+    fn run(self) -> (Block, Block) {
+        self.0.block::<PERIODIC>(self.1)
+    }
+}
+
+/// The per-block fluid and static lists of `filter_with_static`, in block order: the pairs of
+/// `lists` and `static_lists` (superset lists, e.g. Verlet lists of a larger radius) that pass
+/// the radius test of `build_with_static` at the positions `x`, in their list order.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn filter_blocks<const PERIODIC: bool>(
+    lists: &super::NeighborLists,
+    static_lists: &super::NeighborLists,
+    domain: &Domain,
+    x: &[Vec3],
+    class: impl Fn(usize) -> usize + Sync,
+    radius: &[Real],
+    r2: &[Real],
+    single: bool,
+    static_x: &[Vec3],
+) -> Vec<(Block, Block)> {
+    let filter = Filter {
+        lists,
+        static_lists,
+        x,
+        class,
+        radius,
+        r2,
+        single,
+        static_x,
+        image: Image::of(domain),
+    };
+    let n = x.len();
+    (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let range = b * BLOCK..((b + 1) * BLOCK).min(n);
+            vectorised(FilterTask::<'_, '_, _, PERIODIC>(&filter, range))
+        })
+        .collect()
+}

@@ -292,44 +292,17 @@ impl NeighborLists {
             }
         }
         let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
-        let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|blk| {
-                let range = blk * BLOCK..((blk + 1) * BLOCK).min(n);
-                let mut counts = Vec::with_capacity(range.len());
-                let mut idx = Vec::with_capacity(range.len() * 40);
-                let mut scounts = Vec::with_capacity(range.len());
-                let mut sidx = Vec::with_capacity(range.len() * 40);
-                for i in range {
-                    let xi = x[i];
-                    let ci = class(i);
-                    let ri = radius[ci].max(0.0);
-                    let rs2 = ri * ri;
-                    let row = &r2[ci * nc..(ci + 1) * nc];
-                    let (before, sbefore) = (idx.len(), sidx.len());
-                    for &j in lists.of(i) {
-                        let d2 = sep::<PERIODIC>(domain, xi, x[j as usize]).length_squared();
-                        let lim = if single {
-                            row[0]
-                        } else {
-                            row[class(j as usize)]
-                        };
-                        if d2 < lim {
-                            idx.push(j);
-                        }
-                    }
-                    for &b in static_lists.of(i) {
-                        let d2 = sep::<PERIODIC>(domain, xi, static_x[b as usize]).length_squared();
-                        if d2 < rs2 {
-                            sidx.push(b);
-                        }
-                    }
-                    counts.push((idx.len() - before) as u32);
-                    scounts.push((sidx.len() - sbefore) as u32);
-                }
-                ((counts, idx), (scounts, sidx))
-            })
-            .collect();
+        let parts = super::cell_lists::filter_blocks::<PERIODIC>(
+            lists,
+            static_lists,
+            domain,
+            x,
+            class,
+            radius,
+            &r2,
+            single,
+            static_x,
+        );
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
         (Self::assemble(n, fluid), Self::assemble(n, stat))
     }
@@ -623,10 +596,15 @@ mod tests {
     }
 
     /// Lists built with a skin, after the points moved by less than half of it, filter to the
-    /// exact neighbour sets.
+    /// exact neighbour sets, on an open and on a periodic domain.
     #[test]
     fn skin_lists_filter_to_exact_sets() {
-        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3));
+        let open = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.3));
+        check_filter(open);
+        check_filter(open.with_periodic([true, false, true]));
+    }
+
+    fn check_filter(d: Domain) {
         let mut rng = Rng(11);
         let x0: Vec<Vec3> = (0..900).map(|_| rng.vec(d.min, d.max)).collect();
         let s: Vec<Vec3> = (0..700).map(|_| rng.vec(d.min, d.max)).collect();
