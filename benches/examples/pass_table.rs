@@ -37,9 +37,10 @@ fn main() {
     let n = sim.particles().len();
     let nb = sim.boundary().len();
     println!(
-        "fluid {n}, boundary {nb}, threads {}, {steps} steps after {warmup}, skin {skin} h, {} list rebuilds",
+        "fluid {n}, boundary {nb}, threads {}, {steps} steps after {warmup}, skin {skin} h, {} list rebuilds, {:.1} fluid neighbours per particle",
         rayon::current_num_threads(),
-        sim.neighbor_rebuilds() - rebuilds0
+        sim.neighbor_rebuilds() - rebuilds0,
+        sim.neighbor_lists().pair_count() as f64 / n as f64
     );
     print!("{}", sim.timings().table());
     println!(
