@@ -17,7 +17,7 @@
 //!   #6 records it). `SPH_STRESS_FINE_CFL=1` sweeps 0.5 to 3 in steps of 0.1 instead.
 
 use super::{DamBreak, RunStats, assert_finite_state, penetration, run_checked, total_energy};
-use sph_core::{KernelKind, Real, SimParams, Simulation, StepError, TimeStepping};
+use sph_core::{KernelKind, Real, RunChecks, SimParams, Simulation, StepError, TimeStepping};
 
 /// Particles across the column.
 const ACROSS: usize = 10;
@@ -142,6 +142,13 @@ fn run_fixed(
     cfl_limit: Real,
 ) -> (Outcome, RunStats, Real, Real) {
     let mut sim = DamBreak::build(params(kernel, c0_factor, cfl_limit));
+    // The wall-penetration check at the CLI's default (half a spacing, the bound of
+    // `check_dam_break`): a particle through a wall is a detected failure.
+    sim.set_checks(RunChecks {
+        wall_penetration: Some(0.5),
+        ..RunChecks::default()
+    })
+    .unwrap();
     let e0 = total_energy(&sim);
     let mut first_violation: Option<(u64, String)> = None;
     let mut first_runaway: Option<(u64, String)> = None;
@@ -265,15 +272,11 @@ fn physical_blow_up_is_detected() {
     // depends on round-off: since the force pass sums pairs four lanes at a time (session 3,
     // same physics, another summation order) C0 = 1 ends with a particle 0.0056 m through a
     // wall at step 494 of 496 (+15.6 % energy), where the old order ended within the bounds.
-    // Its failures are printed, not asserted, until the trio conserves energy; the cubic
-    // spline and Wendland C2 keep every assertion.
+    // The wall-penetration check reports that as a failure (`StepError::WallPenetration`),
+    // so an undetected blow-up is asserted for every kernel; that the trio is stable up to
+    // the default limit is printed, not asserted, until it conserves energy.
     let mut known_mueller = Vec::new();
     for kernel in KernelKind::ALL {
-        let failures = if kernel == KernelKind::Mueller2003 {
-            &mut known_mueller
-        } else {
-            &mut failures
-        };
         let mut largest_stable = None;
         let mut first_failure: Option<Real> = None;
         for &f in &factors {
@@ -288,12 +291,22 @@ fn physical_blow_up_is_detected() {
                 stats.max_compression,
                 100.0 * (stats.max_energy - e0) / pe0
             );
+            // Failures of the Mueller trio's known energy gain are printed, not asserted
+            // (FIXME above); an undetected blow-up fails the test for every kernel.
+            let mut fail = |what: String, undetected: bool| {
+                if kernel == KernelKind::Mueller2003 && !undetected {
+                    known_mueller.push(what);
+                } else {
+                    failures.push(what);
+                }
+            };
             match outcome {
                 Outcome::Stable => {
                     if let Some(ff) = first_failure.filter(|_| !fine) {
-                        failures.push(format!(
-                            "{kernel}: stable at C0 = {f} above failure at {ff}"
-                        ));
+                        fail(
+                            format!("{kernel}: stable at C0 = {f} above failure at {ff}"),
+                            false,
+                        );
                     }
                     largest_stable = Some(f);
                 }
@@ -302,16 +315,18 @@ fn physical_blow_up_is_detected() {
                 }
                 Outcome::Anomalous(..) => {}
                 Outcome::Undetected(step, why) => {
-                    failures.push(format!(
-                        "{kernel}: C0 = {f}: undetected blow-up from step {step}: {why}"
-                    ));
+                    fail(
+                        format!("{kernel}: C0 = {f}: undetected blow-up from step {step}: {why}"),
+                        true,
+                    );
                     first_failure.get_or_insert(f);
                 }
             }
             if !fine && f <= 1.0 && largest_stable != Some(f) {
-                failures.push(format!(
-                    "{kernel}: not stable at C0 = {f} <= default limit 1"
-                ));
+                fail(
+                    format!("{kernel}: not stable at C0 = {f} <= default limit 1"),
+                    false,
+                );
             }
         }
         println!(

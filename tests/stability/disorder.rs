@@ -84,6 +84,7 @@ fn jittered_dam_break_on_continuity_density_stays_within_bounds() {
     sim.set_checks(RunChecks {
         energy: Some(check),
         leaving_domain: LeavingDomain::Fail,
+        wall_penetration: Some(0.5),
     })
     .unwrap();
     let (stats, err) = run_checked(&mut sim, 0.15, 5_000, |_, _| {});
@@ -167,4 +168,61 @@ fn particle_pushed_into_a_wall_is_expelled_or_reported() {
     let x = at.expect("still present");
     assert!(x.z > -0.5 * s, "still inside the wall at {x:?}");
     assert!(penetration(&sim, tmin, tmax, true) < 0.5 * s);
+}
+
+/// The same particle pushed one spacing into the floor, with the wall-penetration check on at
+/// the CLI's default (half a spacing, where the first wall layer sits): the first step fails
+/// with `StepError::WallPenetration` naming that particle, the tank, and a depth of about one
+/// spacing; a particle at the face (a quarter spacing in) passes.
+#[test]
+fn particle_inside_a_wall_is_reported_by_the_penetration_check() {
+    for (depth, caught) in [(1.0, true), (0.25, false)] {
+        let mut p = DamBreak::params(10, KernelKind::default());
+        // Out of the way: a particle among the wall particles is over-compressed too.
+        p.max_compression = 10.0;
+        let s = p.spacing;
+        let mut sim = DamBreak::build(p);
+        let mass = sim.layers().mass[0];
+        let id = sim.particles_mut().push(NewParticle {
+            x: Vec3::new(0.05, 0.5 * s, -depth * s),
+            v: Vec3::ZERO,
+            mass,
+            layer: Layer::Large,
+            material: 0,
+            density: 1000.0,
+        });
+        sim.set_checks(RunChecks {
+            wall_penetration: Some(0.5),
+            ..RunChecks::default()
+        })
+        .unwrap();
+        match sim.step() {
+            Err(e @ StepError::WallPenetration { .. }) if caught => {
+                println!("reported: {e}");
+                let StepError::WallPenetration {
+                    id: got,
+                    depth: d,
+                    limit,
+                    solid,
+                    step,
+                    ..
+                } = e
+                else {
+                    unreachable!()
+                };
+                assert_eq!((got, solid, step), (id, 0, 1));
+                assert!((limit - 0.5 * s).abs() < 1e-12);
+                assert!((d - s).abs() < 0.1 * s, "depth {d} m, spacing {s} m");
+            }
+            Ok(_) if !caught => {}
+            other => panic!("pushed {depth} spacings into the floor: {other:?}"),
+        }
+    }
+    let p = DamBreak::params(10, KernelKind::default());
+    let mut sim = DamBreak::build(p);
+    let bad = sim.set_checks(RunChecks {
+        wall_penetration: Some(-1.0),
+        ..RunChecks::default()
+    });
+    assert_eq!(bad.unwrap_err().field, "checks.wall_penetration");
 }

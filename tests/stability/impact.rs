@@ -141,6 +141,7 @@ fn drop_column(model: BoundaryModel) -> (RunStats, Option<StepError>) {
             scale: EnergyScale::Joules(ke0),
         }),
         leaving_domain: LeavingDomain::Fail,
+        wall_penetration: Some(0.5),
     })
     .unwrap();
     let mut max_pen: Real = 0.0;

@@ -45,6 +45,16 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
             "fluid.spacing = -0.02",
         ),
         (
+            "negative wall penetration",
+            format!("{s}\n[checks]\nwall_penetration = -0.5\n"),
+            "checks.wall_penetration = -0.5",
+        ),
+        (
+            "neighbour skin above 1",
+            r("spacing = 0.02", "spacing = 0.02\nneighbor_skin = 2.0"),
+            "fluid.neighbor_skin = 2",
+        ),
+        (
             "zero spacing",
             r("spacing = 0.02", "spacing = 0.0"),
             "fluid.spacing = 0",

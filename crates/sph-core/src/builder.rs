@@ -51,11 +51,28 @@ pub enum Solid {
 impl Solid {
     /// Whether `x` lies inside the solid material (not the fluid space of a tank).
     fn contains(&self, x: Vec3, periodic: [bool; 3]) -> bool {
+        self.depth(x, periodic) > 0.0
+    }
+
+    /// How far `x` lies inside the solid material (m): beyond a tank's face (the farthest
+    /// axis, periodic axes and an open top not counting), or to a block's nearest face;
+    /// zero or negative outside.
+    pub fn depth(&self, x: Vec3, periodic: [bool; 3]) -> Real {
         match *self {
-            Solid::Tank { min, max, open_top } => (0..3).any(|k| {
-                !periodic[k] && (x[k] < min[k] || (x[k] > max[k] && !(k == 2 && open_top)))
-            }),
-            Solid::Block { min, max } => (0..3).all(|k| x[k] > min[k] && x[k] < max[k]),
+            Solid::Tank { min, max, open_top } => (0..3)
+                .filter(|&k| !periodic[k])
+                .map(|k| {
+                    let above = if k == 2 && open_top {
+                        Real::NEG_INFINITY
+                    } else {
+                        x[k] - max[k]
+                    };
+                    (min[k] - x[k]).max(above)
+                })
+                .fold(Real::NEG_INFINITY, Real::max),
+            Solid::Block { min, max } => (0..3)
+                .map(|k| (x[k] - min[k]).min(max[k] - x[k]))
+                .fold(Real::INFINITY, Real::min),
         }
     }
 }
@@ -332,6 +349,6 @@ impl SimulationBuilder {
             boundary.x.extend(pts);
         }
         boundary.set_lattice_volumes(self.params.kernel, sb, self.params.support_factor * sb);
-        Simulation::from_parts(self.params, particles, boundary)
+        Simulation::from_parts(self.params, particles, boundary, self.solids)
     }
 }

@@ -17,6 +17,11 @@
 //! - **Particles leaving the domain** ([`LeavingDomain`]): by default such particles are
 //!   removed and counted ([`crate::StepReport::removed`], [`crate::Simulation::removed_total`]);
 //!   with [`LeavingDomain::Fail`] the step fails with [`StepError::LeftDomain`] instead.
+//! - **Wall penetration** ([`RunChecks::wall_penetration`]): a fluid particle deeper inside a
+//!   wall or obstacle ([`crate::Solid::depth`]) than a given fraction of the spacing fails the
+//!   step with [`StepError::WallPenetration`]. The first layer of wall particles sits half a
+//!   spacing outside the wall face, so a particle half a spacing through the face has reached
+//!   it: the wall no longer holds the fluid, whatever the energy says.
 //!
 //! What the energy check does not count, and where it therefore must stay off: surface
 //! tension's surface energy (a merging droplet turns it into kinetic energy), forces added with
@@ -24,11 +29,13 @@
 //! particle shifting's velocity correction ([`crate::shifting`], not measured). A domain
 //! periodic along gravity has no potential energy, so it is refused there.
 
+use crate::builder::Solid;
 use crate::energy;
 use crate::error::StepError;
 use crate::math::Real;
 use crate::params::{ParamError, SimParams};
 use crate::particles::Particles;
+use rayon::prelude::*;
 
 /// The reference energy the tolerance of an [`EnergyCheck`] is a fraction of.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,12 +84,24 @@ pub struct RunChecks {
     pub energy: Option<EnergyCheck>,
     /// Particles leaving the domain.
     pub leaving_domain: LeavingDomain,
+    /// The deepest a fluid particle may go into a solid, a fraction of the (Large) spacing;
+    /// off when `None` (the default; the CLI's default is 0.5).
+    pub wall_penetration: Option<Real>,
 }
 
 impl RunChecks {
     /// Checks the values against `params`: a positive finite tolerance and scale, and no
     /// energy check in a domain periodic along gravity.
     pub fn validate(&self, params: &SimParams) -> Result<(), ParamError> {
+        if let Some(w) = self.wall_penetration
+            && !(w.is_finite() && w > 0.0)
+        {
+            return Err(ParamError::new(
+                "checks.wall_penetration",
+                w,
+                "must be a finite fraction > 0 of the spacing",
+            ));
+        }
         let Some(e) = self.energy else {
             return Ok(());
         };
@@ -168,11 +187,14 @@ impl Monitor {
     }
 
     /// Runs the checks on the advected particles of step `step` (ending at `time`), of which
-    /// `leaving` are outside the domain, `is_leaving(i)` saying which.
+    /// `leaving` are outside the domain, `is_leaving(i)` saying which; `solids` are the walls
+    /// and obstacles.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn after_advection(
         &mut self,
         params: &SimParams,
         p: &Particles,
+        solids: &[Solid],
         leaving: usize,
         is_leaving: impl Fn(usize) -> bool + Sync,
         step: u64,
@@ -189,6 +211,33 @@ impl Monitor {
                 step,
                 time,
             });
+        }
+        if let Some(fraction) = self.checks.wall_penetration {
+            let limit = fraction * params.spacing;
+            let periodic = params.domain.periodic;
+            let inside = |i: usize| {
+                solids
+                    .iter()
+                    .map(|s| s.depth(p.x[i], periodic))
+                    .enumerate()
+                    .find(|&(_, d)| d > limit)
+            };
+            // The first in store order, whatever the thread count.
+            if let Some(i) = (0..p.len())
+                .into_par_iter()
+                .find_first(|&i| inside(i).is_some())
+            {
+                let (solid, depth) = inside(i).expect("found");
+                return Err(StepError::WallPenetration {
+                    id: p.id[i],
+                    position: p.x[i].to_array(),
+                    depth,
+                    limit,
+                    solid,
+                    step,
+                    time,
+                });
+            }
         }
         let Some(check) = self.checks.energy else {
             return Ok(());

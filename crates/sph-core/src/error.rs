@@ -128,6 +128,27 @@ pub enum StepError {
         /// Simulated time at the end of the step (s).
         time: Real,
     },
+    /// A fluid particle went deeper into a wall or obstacle than the wall-penetration check
+    /// allows ([`crate::checks::RunChecks::wall_penetration`]).
+    #[error(
+        "particle {id} is {depth:.3e} m inside solid {solid} in step {step} (t = {time} s), more than the allowed {limit:.3e} m: the walls did not hold the fluid (too large a time step, too soft a fluid, or too fast an impact); use a smaller dt or CFL number, or a stiffer fluid"
+    )]
+    WallPenetration {
+        /// The first such particle in store order.
+        id: ParticleId,
+        /// Its position after advection (m).
+        position: [Real; 3],
+        /// How deep it is inside the solid (m).
+        depth: Real,
+        /// The allowed depth (m).
+        limit: Real,
+        /// Index of the solid, in the order the scene (or the builder) gave them.
+        solid: usize,
+        /// Step number.
+        step: u64,
+        /// Simulated time at the end of the step (s).
+        time: Real,
+    },
 }
 
 impl StepError {
@@ -140,7 +161,8 @@ impl StepError {
             | StepError::SupersonicParticle { step, .. }
             | StepError::UnknownMaterial { step, .. }
             | StepError::EnergyGain { step, .. }
-            | StepError::LeftDomain { step, .. } => step,
+            | StepError::LeftDomain { step, .. }
+            | StepError::WallPenetration { step, .. } => step,
         }
     }
 }

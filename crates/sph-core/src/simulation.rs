@@ -2,6 +2,7 @@
 //! Algorithm 2, and advances them one step at a time.
 
 use crate::boundary::Boundary;
+use crate::builder::Solid;
 use crate::checks::{Monitor, RunChecks};
 use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
@@ -65,6 +66,8 @@ pub struct Simulation {
     pub(crate) layers: LayerParams,
     pub(crate) particles: Particles,
     pub(crate) boundary: Boundary,
+    /// The walls and obstacles the boundary particles sample (for the wall-penetration check).
+    solids: Vec<Solid>,
     grid: NeighborGrid,
     boundary_grid: NeighborGrid,
     /// The cell width and search radius `grid` and `boundary_grid` were built with (see
@@ -106,6 +109,7 @@ impl Simulation {
         params: SimParams,
         particles: Particles,
         boundary: Boundary,
+        solids: Vec<Solid>,
     ) -> Result<Self, crate::BuildError> {
         let layers = params.layers();
         let materials = MaterialTable::new(&params);
@@ -117,6 +121,7 @@ impl Simulation {
             layers,
             particles,
             boundary,
+            solids,
             grid,
             boundary_grid,
             grid_cell: (layers.max_support(), layers.max_support()),
@@ -237,6 +242,11 @@ impl Simulation {
     /// Neighbour-list rebuilds so far (one per step without a skin).
     pub fn neighbor_rebuilds(&self) -> u64 {
         self.rebuilds
+    }
+
+    /// The walls and obstacles of the scene, as built.
+    pub fn solids(&self) -> &[Solid] {
+        &self.solids
     }
 
     /// Boundary particles.
@@ -764,6 +774,7 @@ impl Simulation {
         (self.monitor).after_advection(
             &self.params,
             &self.particles,
+            &self.solids,
             removed,
             |i| status[i] == 3,
             self.step + 1,

@@ -59,6 +59,10 @@ pub struct ChecksFile {
     /// What a particle leaving the domain does: `"remove"` (removed, counted and reported in
     /// the run summary; the default) or `"error"` (the run fails).
     pub leaving_domain: Option<LeavingName>,
+    /// The deepest a fluid particle may go into a wall or obstacle before the run fails, a
+    /// fraction of the spacing (default 0.5, where the first wall layer sits); 0 turns the
+    /// check off.
+    pub wall_penetration: Option<f64>,
 }
 
 /// `checks.leaving_domain` names ([`sph_core::LeavingDomain`]).

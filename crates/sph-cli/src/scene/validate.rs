@@ -251,6 +251,12 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         DEFAULT_ENERGY_GAIN,
         Range::closed(0.0, 10.0),
     );
+    let wall_penetration = c.opt(
+        "checks.wall_penetration",
+        file.checks.wall_penetration,
+        DEFAULT_WALL_PENETRATION,
+        Range::closed(0.0, 100.0),
+    );
     let gravity = c.vec("fluid.gravity", f.gravity.unwrap_or([0.0, 0.0, -9.81]));
     if let Some(v) = f.speed_of_sound {
         c.range("fluid.speed_of_sound", v, Range::POSITIVE);
@@ -679,7 +685,13 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     params
         .validate()
         .map_err(|e| SceneError::invalid(core_field(e.field), e.value, e.allowed))?;
-    let checks = run_checks(&file, &params, energy_gain, adaptivity.is_some())?;
+    let checks = run_checks(
+        &file,
+        &params,
+        energy_gain,
+        wall_penetration,
+        adaptivity.is_some(),
+    )?;
 
     // Memory, before anything is allocated.
     // Registered columns: surface, surface_distance, wavelet_energy, refine_birth; colour,
@@ -760,6 +772,11 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
 /// start on summation density, in step 1).
 const DEFAULT_ENERGY_GAIN: Real = 0.05;
 
+/// `checks.wall_penetration` by default: half a spacing, where the first wall layer sits.
+/// Stable runs of the stress suite's dam break stay outside the walls (`penetration` in
+/// tests/stability/mod.rs, the same bound).
+const DEFAULT_WALL_PENETRATION: Real = 0.5;
+
 /// `[checks]` onto [`RunChecks`]. The energy check is on by default except where it does not
 /// count every energy (surface tension's surface energy, the energy of splits and merges) or
 /// has no potential energy (a domain periodic along gravity); there an explicit
@@ -768,6 +785,7 @@ fn run_checks(
     file: &SceneFile,
     params: &SimParams,
     energy_gain: Real,
+    wall_penetration: Real,
     adaptive: bool,
 ) -> Result<RunChecks, SceneError> {
     let not_counted = if file.surface_tension.is_some() {
@@ -801,6 +819,7 @@ fn run_checks(
             Some(LeavingName::Error) => LeavingDomain::Fail,
             Some(LeavingName::Remove) | None => LeavingDomain::Remove,
         },
+        wall_penetration: (wall_penetration > 0.0).then_some(wall_penetration),
     };
     checks
         .validate(params)
