@@ -87,6 +87,11 @@ pub struct Table2Args {
     /// Interleaved repeats of every run; the table shows the fastest of each column.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
     pub repeat: u64,
+    /// Verlet skin of the neighbour lists, a fraction of the support (default: the solver's,
+    /// 0.2; 0 builds the lists every step). In the few steps timed from rest the lists of a
+    /// skin are rarely rebuilt.
+    #[arg(long)]
+    pub neighbor_skin: Option<f64>,
 }
 
 /// Runs `sph bench accuracy`: prints each row as it is measured, then writes the files.
@@ -194,11 +199,12 @@ pub fn table2(a: &Table2Args) -> Result<(), BenchError> {
     for _ in 0..a.repeat {
         for &n in &sizes {
             for threads in [1, 2] {
-                let t =
-                    table2::measure(n, threads, 3, steps).map_err(|e| BenchError::Unstable {
+                let t = table2::measure(n, threads, 3, steps, a.neighbor_skin).map_err(|e| {
+                    BenchError::Unstable {
                         configuration: format!("table2 {n} particles, {threads} threads"),
                         error: e,
-                    })?;
+                    }
+                })?;
                 eprintln!("{t:?}");
                 runs.push(t);
             }

@@ -66,16 +66,30 @@ fn pass_ms(sim: &Simulation, names: &[&str], steps: usize) -> f64 {
     1e3 * total / steps as f64
 }
 
-/// Measures one size on a rayon pool of `threads` threads.
-pub fn measure(n: usize, threads: usize, warmup: usize, steps: usize) -> Result<Timing, String> {
+/// Measures one size on a rayon pool of `threads` threads, with the neighbour skin `skin`
+/// (`None`: the solver's default).
+pub fn measure(
+    n: usize,
+    threads: usize,
+    warmup: usize,
+    steps: usize,
+    skin: Option<f64>,
+) -> Result<Timing, String> {
+    let build = || {
+        let mut sim = dam_break_column(n);
+        if let Some(s) = skin {
+            sim.set_neighbor_skin(s).map_err(|e| e.to_string())?;
+        }
+        Ok::<_, String>(sim)
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?;
     pool.install(|| {
-        let mut plain = dam_break_column(n);
+        let mut plain = build()?;
         let normal = time_steps(&mut plain, warmup, steps)?;
-        let mut adaptive = dam_break_column(n);
+        let mut adaptive = build()?;
         install(&mut adaptive, no_event_config()).map_err(|e| e.to_string())?;
         let adaptive_s = time_steps(&mut adaptive, warmup, steps)?;
         Ok(Timing {
