@@ -64,7 +64,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             for &j in nb.of(i) {
                 let j = j as usize;
                 let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
-                // Out of range (superset lists with a skin): the term is exactly zero.
+                // Out of range (lists wider than the pair radius): the term is exactly zero.
                 if outside_pair_support::<K, SINGLE>(ki, &k[layer[j].index()], hi2, d2) {
                     continue;
                 }

@@ -63,8 +63,7 @@ pub fn martin_moyce_builder(p: SimParams, tank_len: Real) -> SimulationBuilder {
 /// particles within the largest support, so isolated droplets ahead of the front do not count.
 ///
 /// Counted on a grid of its own: the step's neighbour lists are stale after a split or merge
-/// (the store changed after they were built; the adaptive front read 0 then) and are
-/// supersets with a Verlet skin.
+/// (the store changed after they were built; the adaptive front read 0 then).
 pub fn surge_front(sim: &Simulation, min_neighbors: usize) -> Real {
     let p = sim.particles();
     let d = &sim.params().domain;

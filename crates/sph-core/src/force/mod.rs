@@ -201,7 +201,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                     let (h0, h1) = (k[0].support(), k[1].support());
                     hj[l] = if small[l] { h1 } else { h0 };
                     dw[l] = 0.5 * (dwi + if small[l] { d1 } else { d0 });
-                    // Superset lists with a Verlet skin hold pairs out of range.
+                    // A pair beyond both supports (lists wider than the pair radius)
+                    // adds nothing.
                     let h = hi.max(hj[l]);
                     active[l] = (d2[l] < h * h) & (r[l] > 0.0);
                 }

@@ -52,8 +52,9 @@ pub trait Kernel: Copy + Send + Sync + 'static {
 }
 
 /// Whether a pair at squared distance `d2` lies outside the larger of the two supports, the
-/// range of the two-scale pair sums (eqs 4, 14, 15): such a pair (a superset list with a Verlet
-/// skin) adds exactly zero and is skipped. `hi2 = h_i^2`; with one layer (`SINGLE`) both
+/// range of the two-scale pair sums (eqs 4, 14, 15): such a pair (in lists wider than the
+/// pair radius, e.g. the Verlet lists' transposed wall-to-fluid lists) adds exactly zero and is
+/// skipped. `hi2 = h_i^2`; with one layer (`SINGLE`) both
 /// kernels are the same instance and the test is `d2 >= h_i^2`.
 #[inline(always)]
 pub(crate) fn outside_pair_support<K: Kernel, const SINGLE: bool>(
