@@ -30,12 +30,17 @@
 //! surface particles of the relaxed drop, radial component per area `4 pi R^2`, is
 //! 1.104 and 1.051 times `2 sigma/R` at `R/s` = 6 and 8 with the surface curvature.)
 //!
+//! **Materials.** Particle `i` of material `k` takes `sigma_k` and the volume `m_i / rho0_k`
+//! of its own material: `a_i = 2 sigma_k kappa_i n_i / rho0_k` ([`super::Coefficient`]; a
+//! single-fluid scene: the one `sigma` and `fluid.rest_density`, bit for bit as before).
+//!
 //! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
 //! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
 //! truncation rather than by the geometry; the divergence of the unit normal is not.
 //!
 //! [MCG03]: Müller, Charypar, Gross 2003, SCA '03, eq 19.
 
+use super::Coefficient;
 use super::colour::ColourColumns;
 use crate::math::{Real, Vec3};
 use crate::particles::Particles;
@@ -50,13 +55,13 @@ pub const NAME: &str = "surface tension (brackbill1992)";
 
 /// CSF on the particles the colour-field pass flagged as surface.
 pub struct Brackbill1992Tension {
-    sigma: Real,
+    sigma: Coefficient,
     cols: ColourColumns,
 }
 
 impl Brackbill1992Tension {
     /// Surface tension coefficient `sigma` (N/m), reading the colour field from `cols`.
-    pub fn new(sigma: Real, cols: ColourColumns) -> Self {
+    pub fn new(sigma: Coefficient, cols: ColourColumns) -> Self {
         Self { sigma, cols }
     }
 }
@@ -67,12 +72,18 @@ impl Force for Brackbill1992Tension {
     }
 
     fn apply(&mut self, ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
-        let (cols, p) = (self.cols, &*p);
-        // Force density times the particle's own volume m / rho0, per unit mass.
-        let scale = FREE_SURFACE_FACTOR * self.sigma / ctx.params.fluid.rest_density;
+        let (cols, p, params) = (self.cols, &*p, ctx.params);
+        // Force density times the particle's own volume m / rho0_k, per unit mass, for each
+        // material k.
+        let scale: Vec<Real> = (self.sigma.table(params).into_iter().enumerate())
+            .map(|(k, sigma)| {
+                FREE_SURFACE_FACTOR * sigma / params.material_fluid(k as u16).rest_density
+            })
+            .collect();
         let kappa = p.column(cols.curvature);
         acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-            if cols.is_surface(p, i) {
+            let scale = scale[p.material[i] as usize];
+            if scale != 0.0 && cols.is_surface(p, i) {
                 *a += cols.grad_of(p, i) * (scale * kappa[i]);
             }
         });

@@ -329,8 +329,12 @@ fn colour_field<K: ColourKernel>(
         .map(|(s, l)| s.n.length() * ctx.layers.support_of(*l) > threshold)
         .collect();
     let kappa: Vec<Real> = if curvature {
-        let rho0 = ctx.params.fluid.rest_density;
-        let depth0 = |i: usize| 0.5 * (mass[i] / rho0).cbrt();
+        // Half the particle's spacing, from its volume at its material's rest density.
+        let rho0: Vec<Real> = (0..ctx.params.material_count())
+            .map(|k| ctx.params.material_fluid(k as u16).rest_density)
+            .collect();
+        let material = &p.material;
+        let depth0 = |i: usize| 0.5 * (mass[i] / rho0[material[i] as usize]).cbrt();
         curvature_sums(k, domain, x, layer, nb, &vol, &depth0, &sums, &surface)
     } else {
         vec![0.0; p.len()]

@@ -13,6 +13,23 @@
 //!
 //! A scene without the table calls nothing here, so none of these is built or run.
 //!
+//! **Materials (issue #8).** In a scene with [`crate::Material`]s (`SimParams::materials`
+//! not empty) the force on particle `i` uses the coefficient `sigma_k` of its own material
+//! `k` ([`Coefficient::PerMaterial`], `Material::surface_tension`), and
+//! [`SurfaceTensionConfig::sigma`] is not read; a single-fluid scene keeps the one `sigma`
+//! ([`Coefficient::Uniform`], the unchanged code path). Both force models are per-particle
+//! (`f_i` depends on `i`'s own colour-field quantities, not on a pair term), so a per-particle
+//! `sigma_i` needs no symmetrisation: neither form conserves momentum exactly in the first
+//! place (the CSF force of a drop sums to zero only by its symmetry), and `sigma_i` changes
+//! nothing there. A material with `sigma_k = 0` gets no force at all.
+//!
+//! Not modelled: the *interfacial* tension between two liquids. The colour field counts every
+//! fluid particle alike, so where two materials touch `c` stays near 1, no particle is
+//! flagged as surface and no force acts; only the liquid-air surface of each material is
+//! under tension. A two-liquid interface would need a colour field per material and a pair
+//! coefficient `sigma_ab` (as in Brackbill et al. 1992, §3, or Solenthaler & Pajarola 2008);
+//! contact angles at walls are not modelled either.
+//!
 //! ```
 //! use sph_core::{Domain, FluidBlock, Layer, SimParams, SimulationBuilder, Vec3};
 //! use sph_core::{SurfaceTensionConfig, SurfaceTensionModel};
@@ -42,7 +59,7 @@ pub use mueller2003::Mueller2003Tension;
 
 use crate::air_resistance::AirResistancePass;
 use crate::math::Real;
-use crate::params::ParamError;
+use crate::params::{ParamError, SimParams};
 use crate::pass::Force;
 use crate::simulation::Simulation;
 
@@ -100,11 +117,34 @@ impl std::fmt::Display for SurfaceTensionModel {
     }
 }
 
+/// Where a surface-tension force takes its coefficient `sigma` (N/m) from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Coefficient {
+    /// One `sigma` for every particle (a single-fluid scene).
+    Uniform(Real),
+    /// Each particle the `surface_tension` of its own material
+    /// ([`crate::Material::surface_tension`], read from `SimParams::materials` at every step);
+    /// 0 in a scene without materials.
+    PerMaterial,
+}
+
+impl Coefficient {
+    /// `sigma_k` for every material index `k < params.material_count()`.
+    pub fn table(self, params: &SimParams) -> Vec<Real> {
+        match self {
+            Self::Uniform(sigma) => vec![sigma; params.material_count()],
+            Self::PerMaterial if params.materials.is_empty() => vec![0.0],
+            Self::PerMaterial => params.materials.iter().map(|m| m.surface_tension).collect(),
+        }
+    }
+}
+
 /// The `[surface_tension]` table of a scene (after the CLI has merged and parsed it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceTensionConfig {
-    /// Surface tension coefficient `sigma` (N/m; water at 20 °C: 0.0728). `0` builds no force.
-    /// Default 0.0728.
+    /// Surface tension coefficient `sigma` (N/m; water at 20 °C: 0.0728) of a single-fluid
+    /// scene. `0` builds no force. Default 0.0728. Not read in a scene with materials: each
+    /// particle then takes its material's `surface_tension` (module docs).
     pub sigma: Real,
     /// Surface threshold, dimensionless: a particle is a surface particle when
     /// `|n_i| h_i > threshold`, `n_i = grad c` (1/m) and `h_i` its support radius (m).
@@ -151,22 +191,33 @@ impl SurfaceTensionConfig {
         Ok(())
     }
 
+    /// The coefficient the force of a simulation with `params` uses: the materials' own in a
+    /// scene with materials, else `sigma`.
+    pub fn coefficient(&self, params: &SimParams) -> Coefficient {
+        if params.materials.is_empty() {
+            Coefficient::Uniform(self.sigma)
+        } else {
+            Coefficient::PerMaterial
+        }
+    }
+
     /// Validates, registers the colour-field columns and adds the colour-field pass, the
-    /// surface-tension force (if `sigma > 0`) and the air-resistance pass (if
+    /// surface-tension force (if some particle's `sigma` is `> 0`, see
+    /// [`SurfaceTensionConfig::coefficient`]) and the air-resistance pass (if
     /// `air_resistance > 0`) to `sim`. Call it once, after the other forces and passes of
     /// the scene (air resistance comes after split/merge in Algorithm 2).
     pub fn install(&self, sim: &mut Simulation) -> Result<(), ParamError> {
         self.validate()?;
+        let sigma = self.coefficient(sim.params());
+        let any_tension = sigma.table(sim.params()).iter().any(|&s| s > 0.0);
         let cols = ColourColumns::register(sim.particles_mut());
         let csf = self.model == SurfaceTensionModel::Brackbill1992;
         sim.add_pass(Box::new(ColourFieldPass::new(cols, self.threshold, csf)));
-        if self.sigma > 0.0 {
+        if any_tension {
             let force: Box<dyn Force> = match self.model {
-                SurfaceTensionModel::Mueller2003 => {
-                    Box::new(Mueller2003Tension::new(self.sigma, cols))
-                }
+                SurfaceTensionModel::Mueller2003 => Box::new(Mueller2003Tension::new(sigma, cols)),
                 SurfaceTensionModel::Brackbill1992 => {
-                    Box::new(Brackbill1992Tension::new(self.sigma, cols))
+                    Box::new(Brackbill1992Tension::new(sigma, cols))
                 }
             };
             sim.add_force(force);

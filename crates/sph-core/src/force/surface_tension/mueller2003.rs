@@ -17,11 +17,14 @@
 //! outermost particles (of order `1/h`), where a two-phase interface gives zero on a flat
 //! surface. Dividing by `rho_i` instead of `rho0` changes it by under 1 % (9.84 vs 9.92).
 //!
+//! Materials: particle `i` of material `k` takes `sigma_k` ([`super::Coefficient`]).
+//!
 //! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA '03.
 
+use super::Coefficient;
 use super::colour::ColourColumns;
-use crate::math::{Real, Vec3};
+use crate::math::Vec3;
 use crate::particles::Particles;
 use crate::pass::{Force, StepContext};
 use rayon::prelude::*;
@@ -31,13 +34,13 @@ pub const NAME: &str = "surface tension (mueller2003)";
 
 /// [MCG03] eq 19 on the particles the colour-field pass flagged as surface.
 pub struct Mueller2003Tension {
-    sigma: Real,
+    sigma: Coefficient,
     cols: ColourColumns,
 }
 
 impl Mueller2003Tension {
     /// Surface tension coefficient `sigma` (N/m), reading the colour field from `cols`.
-    pub fn new(sigma: Real, cols: ColourColumns) -> Self {
+    pub fn new(sigma: Coefficient, cols: ColourColumns) -> Self {
         Self { sigma, cols }
     }
 }
@@ -47,11 +50,13 @@ impl Force for Mueller2003Tension {
         NAME
     }
 
-    fn apply(&mut self, _ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
-        let (cols, sigma, p) = (self.cols, self.sigma, &*p);
+    fn apply(&mut self, ctx: &StepContext<'_>, p: &mut Particles, acc: &mut [Vec3]) {
+        let (cols, p) = (self.cols, &*p);
+        let sigma_k = self.sigma.table(ctx.params);
         let lap = p.column(cols.laplacian);
         acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-            if cols.is_surface(p, i) {
+            let sigma = sigma_k[p.material[i] as usize];
+            if sigma != 0.0 && cols.is_surface(p, i) {
                 let n = cols.grad_of(p, i);
                 *a += n * (-sigma * lap[i] / (n.length() * p.density[i]));
             }
