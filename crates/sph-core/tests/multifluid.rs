@@ -11,12 +11,16 @@
 //!   (the single-fluid reference is `shared/refdata/analytic_hydrostatic_pysph_tank.csv`; the
 //!   same set-up as `hydrostatic.rs`, after Adami, Hu & Adams 2012, §6), a flat interface and no
 //!   mixing;
-//! - one material declared or none: bitwise the same run; 1, 2 and 4 threads: bitwise the same.
+//! - one material declared or none: bitwise the same run (also with surface tension); 1, 2 and 4
+//!   threads: bitwise the same;
+//! - surface tension per material: a material with `surface_tension = 0` gets no force (the
+//!   Laplace pressure of two materials is in `surface_tension_droplet.rs`).
 
 use sph_core::multifluid::rayleigh_taylor_mode;
 use sph_core::{
     Domain, FluidBlock, KernelKind, Layer, Material, NegativePressure, Particles, Real, SimParams,
-    Simulation, SimulationBuilder, Solid, Vec3,
+    Simulation, SimulationBuilder, Solid, SurfaceTensionConfig, SurfaceTensionModel, TimeStepping,
+    Vec3,
 };
 use std::f64::consts::PI;
 
@@ -538,6 +542,122 @@ fn one_material_is_bitwise_the_single_fluid_run() {
         state(&sim)
     };
     assert!(run(true) == run(false));
+}
+
+/// Zero gravity, density 1, spacing 0.1, a fixed step, no Verlet skin (so that no global
+/// quantity, neither the step nor the list rebuilds, couples separate drops): cubes of 6^3
+/// particles, one per material of `sigma` (`None`: a single-fluid scene), 1.2 apart, with a
+/// converging velocity field, and surface tension of `model` (`[surface_tension] sigma` 0.1).
+fn tension_cubes(sigma: Option<&[Real]>, model: SurfaceTensionModel) -> Simulation {
+    let mut p = SimParams::new(Domain::new(Vec3::splat(-2.0), Vec3::splat(2.0)), 0.1);
+    p.gravity = Vec3::ZERO;
+    p.fluid.rest_density = 1.0;
+    p.fluid.speed_of_sound = 10.0;
+    p.fluid.negative_pressure = NegativePressure::Clamp;
+    p.time_stepping = TimeStepping::Fixed(1e-3);
+    p.neighbor_skin = 0.0;
+    p.materials = sigma.map_or(Vec::new(), |sigma| {
+        (sigma.iter().enumerate())
+            .map(|(k, &s)| Material {
+                surface_tension: s,
+                ..material(&format!("m{k}"), 1.0, p.fluid.viscosity)
+            })
+            .collect()
+    });
+    let mut b = SimulationBuilder::new(p);
+    for k in 0..sigma.map_or(1, <[Real]>::len) {
+        let c = Vec3::new(1.2 * k as Real - 0.6, 0.0, 0.0);
+        b = b.fluid_block(FluidBlock {
+            velocity: Vec3::ZERO,
+            ..block(c - Vec3::splat(0.3), c + Vec3::splat(0.3), k as u16)
+        });
+    }
+    let mut sim = b.build().unwrap();
+    let p = sim.particles_mut();
+    for i in 0..p.len() {
+        let d = p.x[i] - Vec3::new(1.2 * p.material[i] as Real - 0.6, 0.0, 0.0);
+        p.v[i] = Vec3::new(-d.x, 0.5 * d.y, -0.3 * d.z);
+    }
+    SurfaceTensionConfig {
+        sigma: 0.1,
+        model,
+        ..Default::default()
+    }
+    .install(&mut sim)
+    .unwrap();
+    sim
+}
+
+/// `state` of the particles of material `k`, by id.
+fn state_of(sim: &Simulation, k: u16) -> Vec<(u32, [u64; 6])> {
+    let p = sim.particles();
+    let mut v: Vec<_> = (0..p.len())
+        .filter(|&i| p.material[i] == k)
+        .map(|i| {
+            let (x, v) = (p.x[i].to_array(), p.v[i].to_array());
+            (
+                p.id[i].0,
+                [x[0], x[1], x[2], v[0], v[1], v[2]].map(Real::to_bits),
+            )
+        })
+        .collect();
+    v.sort_by_key(|e| e.0);
+    v
+}
+
+/// Issue #8: one declared material with `surface_tension = 0.1` runs bitwise as the
+/// single-fluid scene with `[surface_tension] sigma = 0.1`, for both force models.
+#[test]
+fn one_material_with_surface_tension_is_bitwise_the_single_fluid_run() {
+    for model in SurfaceTensionModel::ALL {
+        let run = |sigma: Option<&[Real]>| {
+            let mut sim = tension_cubes(sigma, model);
+            for _ in 0..40 {
+                sim.step().unwrap();
+            }
+            state(&sim)
+        };
+        assert!(run(Some(&[0.1])) == run(None), "{model}");
+    }
+}
+
+/// Issue #8: the force uses each particle's own material's coefficient. Of two separate
+/// cubes, the one of a material with `surface_tension = 0` moves bitwise as when no material
+/// has surface tension (no force is built then), while the cube with `sigma = 0.1` moves
+/// otherwise than without it; with one coefficient for every particle the first half fails.
+#[test]
+fn material_without_surface_tension_gets_no_force() {
+    for model in SurfaceTensionModel::ALL {
+        let run = |sigma: &[Real]| {
+            let mut sim = tension_cubes(Some(sigma), model);
+            for _ in 0..40 {
+                sim.step().unwrap();
+            }
+            sim
+        };
+        let (with, without) = (run(&[0.0, 0.1]), run(&[0.0, 0.0]));
+        assert!(
+            with.pipeline()
+                .iter()
+                .any(|n| n.contains("surface tension")),
+            "{model}: no force built for sigma = 0.1"
+        );
+        assert!(
+            !without
+                .pipeline()
+                .iter()
+                .any(|n| n.contains("surface tension")),
+            "{model}: a force was built without any coefficient > 0"
+        );
+        assert!(
+            state_of(&with, 0) == state_of(&without, 0),
+            "{model}: material 0 moved"
+        );
+        assert!(
+            state_of(&with, 1) != state_of(&without, 1),
+            "{model}: material 1 unmoved"
+        );
+    }
 }
 
 /// Multi-fluid results are bitwise identical for 1, 2 and 4 threads (ARCHITECTURE.md).

@@ -5,7 +5,7 @@
 //! tests use the CSF model ([`SurfaceTensionModel::Brackbill1992`], the default); the paper's
 //! [MCG03] model breaks a free drop up (see [`SurfaceTensionModel`]).
 mod common;
-use common::droplet::{DropSetup, run_drop};
+use common::droplet::{DropSetup, run_drop, run_drop_pair};
 use common::*;
 use sph_core::{Real, SimParams, SurfaceTensionConfig, SurfaceTensionModel};
 use std::f64::consts::PI;
@@ -125,4 +125,59 @@ fn droplet_period_and_laplace_pressure() {
         r.inner_pressure
     );
     assert_eq!(r.escaped, 0);
+}
+
+/// Issue #8: each material's own surface tension. Two resting drops (R = 1, R/s = 6, the set-up
+/// of [`droplet_period_and_laplace_pressure`] without the perturbation) of two materials of
+/// the same density, sigma = 1 and 0.5 (the ratio of water's 0.0728 N/m to 0.0364), in one
+/// scene, against the Young–Laplace law `dp = 2 sigma / R` (Young 1805, Laplace 1806; for
+/// each drop its measured radius): the inner pressure of each within the single-material
+/// test's bound, and the ratio of the two within a measured tolerance of `sigma_a / sigma_b`.
+///
+/// Measured (this test, 912 particles a drop, 2 time units at rest after the relaxation, mean
+/// over the second): sigma 1: 2.451 against 2.001 (+22.5 %), sigma 0.5: 1.196 against 0.999
+/// (+19.7 %), ratio 2.050 against 2.004 (+2.3 %). The bias of each (the interior summation
+/// density, see above) grows with sigma, so the ratio is much closer than either pressure.
+#[test]
+fn two_materials_laplace_pressure_scales_with_sigma() {
+    let setup = DropSetup {
+        t_end: 2.0,
+        ..DropSetup::standard(6.0)
+    };
+    let drops = run_drop_pair(&setup, [1.0, 0.5]);
+    for d in &drops {
+        let laplace = 2.0 * d.sigma / d.r_eff;
+        println!(
+            "sigma {}: N {}, R_eff {:.4}, rho_core {:.5}, inner pressure {:.4} vs 2 sigma/R {:.4} \
+             ({:+.1} %), escaped {}",
+            d.sigma,
+            d.n,
+            d.r_eff,
+            d.rho_core,
+            d.inner_pressure,
+            laplace,
+            100.0 * (d.inner_pressure - laplace) / laplace,
+            d.escaped
+        );
+    }
+    let ratio = drops[0].inner_pressure / drops[1].inner_pressure;
+    let expected =
+        (2.0 * drops[0].sigma / drops[0].r_eff) / (2.0 * drops[1].sigma / drops[1].r_eff);
+    println!("pressure ratio {ratio:.4} vs Laplace {expected:.4}");
+    for d in &drops {
+        let laplace = 2.0 * d.sigma / d.r_eff;
+        let p_err = (d.inner_pressure - laplace).abs() / laplace;
+        assert!(
+            p_err < 0.35,
+            "sigma {}: inner pressure {} vs {laplace}",
+            d.sigma,
+            d.inner_pressure
+        );
+        assert_eq!(d.escaped, 0);
+    }
+    // Measured +2.3 %; with one coefficient for both drops it would be 1.
+    assert!(
+        (ratio - expected).abs() < 0.1 * expected,
+        "ratio {ratio} vs {expected}"
+    );
 }

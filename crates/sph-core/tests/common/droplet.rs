@@ -8,7 +8,7 @@
 
 use super::*;
 use sph_core::surface_tension::ColourColumns;
-use sph_core::{KernelKind, NegativePressure, SurfaceTensionConfig, SurfaceTensionModel};
+use sph_core::{KernelKind, Material, NegativePressure, SurfaceTensionConfig, SurfaceTensionModel};
 use std::f64::consts::PI;
 
 /// Everything one drop run is set up with.
@@ -226,32 +226,44 @@ fn quadrupole(p: &Particles, c: Vec3, inside: &[bool]) -> Real {
     }) / m
 }
 
-/// Runs the stretched drop of `setup` and measures it.
-pub fn run_drop(setup: &DropSetup) -> DropResult {
-    let s = 1.0 / setup.r_over_s;
-    let mut params = zero_g_params(3.0, s, setup.c0);
+/// The parameters of `setup` in a zero-gravity box `[-half, half]^3`.
+fn drop_params(setup: &DropSetup, half: Real) -> SimParams {
+    let mut params = zero_g_params(half, 1.0 / setup.r_over_s, setup.c0);
     params.support_factor = setup.support_factor;
     params.kernel = setup.kernel;
     params.fluid.viscosity = setup.mu;
     params.fluid.artificial_viscosity = setup.alpha;
     params.fluid.negative_pressure = setup.negative_pressure;
-    let mut sim = stretched_drop(params, 1.0, 0.0);
-    let n0 = sim.particles().len();
-    let r0 = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    params
+}
+
+/// Installs the colour field and the force of `setup.model` with `sigma = 1` (read only by a
+/// single-fluid scene), then relaxes the cut lattice to its own equilibrium shape: velocities
+/// damped with time scale 0.05 until `setup.t_relax`.
+fn install_and_relax(sim: &mut Simulation, setup: &DropSetup) {
     SurfaceTensionConfig {
         sigma: 1.0,
         threshold: 0.5,
         air_resistance: 0.0,
         model: setup.model,
     }
-    .install(&mut sim)
+    .install(sim)
     .unwrap();
-    // Relax the cut lattice to its own equilibrium shape, then give it the mode-2 velocity.
     while sim.time() < setup.t_relax {
         let dt = sim.step().unwrap().dt;
         let damp = (-dt / 0.05).exp();
         sim.particles_mut().v.iter_mut().for_each(|v| *v *= damp);
     }
+}
+
+/// Runs the stretched drop of `setup` and measures it.
+pub fn run_drop(setup: &DropSetup) -> DropResult {
+    let s = 1.0 / setup.r_over_s;
+    let mut sim = stretched_drop(drop_params(setup, 3.0), 1.0, 0.0);
+    let n0 = sim.particles().len();
+    let r0 = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    // Relax, then give the drop the mode-2 velocity.
+    install_and_relax(&mut sim, setup);
     // Particles the cut lattice sheds while relaxing are not part of the drop: drop them,
     // so that they do not dominate the second moments.
     let (c, keep) = drop_members(sim.particles(), centroid(sim.particles()), 1.3 * r0);
@@ -334,4 +346,121 @@ pub fn run_drop(setup: &DropSetup) -> DropResult {
         steps: sim.step_count(),
         samples,
     }
+}
+
+/// What one resting drop of [`run_drop_pair`] measured.
+#[derive(Clone, Copy, Debug)]
+pub struct RestingDrop {
+    /// Its material's surface tension coefficient `sigma_k`.
+    pub sigma: Real,
+    /// Particles of the drop (after the relaxation).
+    pub n: usize,
+    /// Measured radius `(3 M / (4 pi rho_core))^(1/3)`, as [`DropResult::r_eff`].
+    pub r_eff: Real,
+    /// Mean summation density of the particles within `R/2` of the drop's centroid.
+    pub rho_core: Real,
+    /// Time-mean pressure of the particles within `R/2` of the drop's centroid, over the
+    /// second half of the run after the relaxation (the air outside is at 0).
+    pub inner_pressure: Real,
+    /// Particles farther than `1.5 R` from the drop's centroid at the end.
+    pub escaped: usize,
+}
+
+/// Two drops of radius 1 (cut from the lattice of [`cube`], centres at `x = -+1.75`: the
+/// gap of 1.5 is more than three supports, so they never interact), of two materials of
+/// density 1 with surface tension `sigma[0]` and `sigma[1]`, relaxed as in [`run_drop`]
+/// (particles farther than `1.3 R` then removed), then left at rest for `setup.t_end`.
+pub fn run_drop_pair(setup: &DropSetup, sigma: [Real; 2]) -> [RestingDrop; 2] {
+    let mut params = drop_params(setup, 3.5);
+    let s = params.spacing;
+    params.materials = (0..2)
+        .map(|k| Material {
+            name: format!("sigma {}", sigma[k]),
+            rest_density: params.fluid.rest_density,
+            viscosity: params.fluid.viscosity,
+            surface_tension: sigma[k],
+            colour: [0, 0, 0],
+        })
+        .collect();
+    // Centres a whole number of spacings from the origin: each drop is cut as `cube` cuts.
+    let centre = |k: usize| Vec3::new((1.75 / s).round() * s * [-1.0, 1.0][k], 0.0, 0.0);
+    let a = ((1.0 / s).ceil() + 1.0) * s;
+    let mut sim = SimulationBuilder::new(params)
+        .fluid_block(FluidBlock {
+            min: centre(0) - Vec3::splat(a),
+            max: centre(0) + Vec3::splat(a),
+            layer: Layer::Large,
+            velocity: Vec3::ZERO,
+            material: 0,
+        })
+        .fluid_block(FluidBlock {
+            min: centre(1) - Vec3::splat(a),
+            max: centre(1) + Vec3::splat(a),
+            layer: Layer::Large,
+            velocity: Vec3::ZERO,
+            material: 1,
+        })
+        .build()
+        .expect("two-drop scene builds");
+    let p = sim.particles_mut();
+    let keep: Vec<bool> = (0..p.len())
+        .map(|i| (p.x[i] - centre(p.material[i] as usize)).length() < 1.0)
+        .collect();
+    p.retain(&keep);
+    let n0 = sim.particles().len() / 2;
+    let r0 = (3.0 * n0 as Real * s.powi(3) / (4.0 * PI)).cbrt();
+    install_and_relax(&mut sim, setup);
+    let members = |p: &Particles, c: [Vec3; 2], radius: Real| {
+        let m = [0, 1].map(|k| drop_members(p, c[k], radius));
+        ([m[0].0, m[1].0], [m[0].1.clone(), m[1].1.clone()])
+    };
+    let (mut c, inside) = members(sim.particles(), [centre(0), centre(1)], 1.3 * r0);
+    let keep: Vec<bool> = (0..sim.particles().len())
+        .map(|i| inside[0][i] || inside[1][i])
+        .collect();
+    sim.particles_mut().retain(&keep);
+    let p = sim.particles();
+    let n = [0, 1].map(|k| p.material.iter().filter(|m| **m == k).count());
+    let mass = [0, 1].map(|k| {
+        sph_core::reduce::sum_idx(
+            p.len(),
+            |i| {
+                if p.material[i] == k { p.mass[i] } else { 0.0 }
+            },
+        )
+    });
+    let r_nominal = n.map(|n| (3.0 * n as Real * s.powi(3) / (4.0 * PI)).cbrt());
+    let t0 = sim.time();
+    let (mut p_sum, mut rho_sum, mut count) = ([0.0; 2], [0.0; 2], [0usize; 2]);
+    let mut escaped = [0; 2];
+    while sim.time() < t0 + setup.t_end {
+        sim.step().unwrap();
+        let p = sim.particles();
+        let (cn, inside) = members(p, c, 1.5 * r_nominal[0].max(r_nominal[1]));
+        c = cn;
+        for k in 0..2 {
+            let own = |i: usize| p.material[i] as usize == k;
+            escaped[k] = (0..p.len()).filter(|&i| own(i) && !inside[k][i]).count();
+            if sim.time() > t0 + 0.5 * setup.t_end {
+                for i in (0..p.len()).filter(|&i| own(i)) {
+                    if (p.x[i] - c[k]).length() < 0.5 * r_nominal[k] {
+                        p_sum[k] += p.pressure[i];
+                        rho_sum[k] += p.density[i];
+                        count[k] += 1;
+                    }
+                }
+            }
+        }
+    }
+    [0, 1].map(|k| {
+        let rho_core = rho_sum[k] / count[k].max(1) as Real;
+        RestingDrop {
+            sigma: sigma[k],
+            n: n[k],
+            r_eff: (3.0 * mass[k] / (4.0 * PI * rho_core)).cbrt(),
+            rho_core,
+            inner_pressure: p_sum[k] / count[k].max(1) as Real,
+            escaped: escaped[k],
+        }
+    })
 }
