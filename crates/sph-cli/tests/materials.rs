@@ -102,7 +102,10 @@ fn material_errors_name_field_value_and_allowed() {
                 "viscosity = 0.001",
                 "viscosity = 0.001\nsurface_tension = 0.07",
             ),
-            vec!["material[0].surface_tension = 0.07", "[surface_tension]"],
+            vec![
+                "material[0].surface_tension = 0.07",
+                "needs the [surface_tension] table",
+            ],
         ),
     ];
     for (text, needles) in cases {
@@ -193,4 +196,72 @@ fn one_material_runs_bitwise_as_no_material() {
         (p.x.clone(), p.v.clone(), p.density.clone())
     };
     assert!(run(&without) == run(&with));
+}
+
+/// Issue #8: each `[[material]]` `surface_tension` reaches the solver, which gives each
+/// particle its own material's coefficient (`sph_core::surface_tension::Coefficient`; the
+/// Laplace pressure of two materials is measured in sph-core's `surface_tension_droplet.rs`):
+/// `[surface_tension] sigma` is the default of a material that does not set its own, a table
+/// whose `sigma` no material uses is an error, materials with 0 build no force, and without
+/// the table a material's coefficient is an error rather than silently ignored.
+#[test]
+fn material_surface_tension_is_honoured() {
+    let tension = |water: &str, oil: &str, table: &str| {
+        edit("viscosity = 0.001", &format!("viscosity = 0.001\n{water}"))
+            .replacen(
+                "colour = \"#ffaa00\"",
+                &format!("colour = \"#ffaa00\"\n{oil}"),
+                1,
+            )
+            .replacen("[time]", &format!("{table}\n[time]"), 1)
+    };
+    let sigmas = |text: &str| {
+        let s = Scene::from_toml_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let sim = s.build().unwrap();
+        let built = sim
+            .pipeline()
+            .iter()
+            .any(|n| n.starts_with("surface tension"));
+        let k: Vec<f64> = sim
+            .params()
+            .materials
+            .iter()
+            .map(|m| m.surface_tension)
+            .collect();
+        (k, built)
+    };
+    let both = "[surface_tension]\nmodel = \"brackbill1992\"";
+    let (water, oil) = ("surface_tension = 0.0728", "surface_tension = 0.0364");
+    assert_eq!(
+        sigmas(&tension(water, oil, both)),
+        (vec![0.0728, 0.0364], true)
+    );
+    // A material without the key takes the table's sigma (its default 0.0728 without one).
+    assert_eq!(
+        sigmas(&tension(water, "", &format!("{both}\nsigma = 0.05"))),
+        (vec![0.0728, 0.05], true)
+    );
+    assert_eq!(
+        sigmas(&tension("", oil, both)),
+        (vec![0.0728, 0.0364], true)
+    );
+    // Materials with 0 get no force: with every material at 0, none is built.
+    let zero = "surface_tension = 0.0";
+    assert_eq!(sigmas(&tension(zero, zero, both)), (vec![0.0, 0.0], false));
+    assert_eq!(sigmas(&tension(zero, oil, both)), (vec![0.0, 0.0364], true));
+    // A table sigma that no material uses, and a coefficient without the table, are errors.
+    let e = error(&tension(water, oil, &format!("{both}\nsigma = 0.05")));
+    assert!(
+        e.contains("surface_tension.sigma = 0.05") && e.contains("every material sets its own"),
+        "{e}"
+    );
+    let e = error(&tension(zero, oil, ""));
+    assert!(
+        e.contains("material[1].surface_tension = 0.0364")
+            && e.contains("needs the [surface_tension] table"),
+        "{e}"
+    );
+    // Without the table, 0 (or nothing) is fine and builds no colour field.
+    let (k, built) = sigmas(&tension(zero, "", ""));
+    assert_eq!((k, built), (vec![0.0, 0.0], false));
 }

@@ -29,8 +29,9 @@ pub struct Material {
     pub rest_density: Real,
     /// Dynamic viscosity `mu_k` (Pa s) of eq 15.
     pub viscosity: Real,
-    /// Surface tension coefficient `sigma_k` (N/m) of the free surface. The surface-tension
-    /// force has one coefficient per scene, so a scene's materials must agree on it.
+    /// Surface tension coefficient `sigma_k` (N/m) of this material's free surface: the
+    /// surface-tension force on its particles uses it (`0`: none), see
+    /// [`crate::surface_tension::Coefficient`].
     pub surface_tension: Real,
     /// Display colour, sRGB.
     pub colour: [u8; 3],

@@ -81,8 +81,8 @@ pub struct MaterialFile {
     pub rest_density: f64,
     /// Dynamic viscosity (Pa s, default 0).
     pub viscosity: Option<f64>,
-    /// Surface tension coefficient (N/m, default: `[surface_tension] sigma`, or 0 without
-    /// that table).
+    /// Surface tension coefficient of this material's free surface (N/m, default:
+    /// `[surface_tension] sigma`, or 0 without that table; > 0 needs the table).
     pub surface_tension: Option<f64>,
     /// Display colour `"#rrggbb"` (default: a fixed palette by index).
     pub colour: Option<String>,

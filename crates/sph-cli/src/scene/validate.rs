@@ -280,6 +280,16 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         .as_ref()
         .map(|st| st.sigma.unwrap_or(SurfaceTensionConfig::default().sigma));
     let materials = materials(&mut c, &file.materials, sigma);
+    if let Some(v) = file.surface_tension.as_ref().and_then(|st| st.sigma)
+        && !file.materials.is_empty()
+        && file.materials.iter().all(|m| m.surface_tension.is_some())
+    {
+        c.fail(
+            "surface_tension.sigma",
+            v,
+            "is only the default of [[material]] surface_tension in a scene with materials, and every material sets its own; remove it",
+        );
+    }
     if !materials.is_empty() {
         for (key, v) in [
             ("fluid.rest_density", f.rest_density),
@@ -819,7 +829,9 @@ const PALETTE: [[u8; 3]; 6] = [
 ];
 
 /// `[[material]]` tables onto [`Material`]s. `sigma` is `[surface_tension] sigma` when that
-/// table is present: the force has one coefficient, so every material must agree with it.
+/// table is present: the default of a material's `surface_tension` (each particle's force
+/// takes its own material's, `sph_core::surface_tension::Coefficient::PerMaterial`). Without
+/// the table a material with `surface_tension > 0` is an error, not silently without force.
 fn materials(c: &mut Check, files: &[MaterialFile], sigma: Option<Real>) -> Vec<Material> {
     let mut out: Vec<Material> = Vec::new();
     if files.len() > u16::MAX as usize + 1 {
@@ -853,20 +865,14 @@ fn materials(c: &mut Check, files: &[MaterialFile], sigma: Option<Real>) -> Vec<
             sigma.unwrap_or(0.0),
             Range::NON_NEGATIVE,
         );
-        match (sigma, m.surface_tension) {
-            (Some(s), Some(v)) if v != s => c.fail(
+        if let (None, Some(v)) = (sigma, m.surface_tension)
+            && v > 0.0
+        {
+            c.fail(
                 key("surface_tension"),
                 v,
-                format!(
-                    "must equal [surface_tension] sigma = {s}: the force has one coefficient per scene"
-                ),
-            ),
-            (None, Some(v)) if v > 0.0 => c.fail(
-                key("surface_tension"),
-                v,
-                "needs the [surface_tension] table (no force is built without it); set sigma there",
-            ),
-            _ => {}
+                "needs the [surface_tension] table (it builds the colour field and the force; without it no material gets surface tension); add the table or set 0",
+            );
         }
         let colour = match &m.colour {
             None => PALETTE[k % PALETTE.len()],
