@@ -462,7 +462,7 @@ pub struct SurfaceTensionFile {
     pub threshold: Option<f64>,
     /// Air resistance coefficient c_air (1/s, default 0).
     pub air_resistance: Option<f64>,
-    /// Force model (default `mueller2003`).
+    /// Force model (default `brackbill1992`, `SurfaceTensionModel::default`).
     pub model: Option<SurfaceTensionModelName>,
 }
 
