@@ -610,13 +610,7 @@ fn state_of(sim: &Simulation, k: u16) -> Vec<(u32, [u64; 6])> {
 #[test]
 fn one_material_with_surface_tension_is_bitwise_the_single_fluid_run() {
     for model in SurfaceTensionModel::ALL {
-        let run = |sigma: Option<&[Real]>| {
-            let mut sim = tension_cubes(sigma, model);
-            for _ in 0..40 {
-                sim.step().unwrap();
-            }
-            state(&sim)
-        };
+        let run = |sigma: Option<&[Real]>| state(&stepped(tension_cubes(sigma, model), 40));
         assert!(run(Some(&[0.1])) == run(None), "{model}");
     }
 }
@@ -628,13 +622,7 @@ fn one_material_with_surface_tension_is_bitwise_the_single_fluid_run() {
 #[test]
 fn material_without_surface_tension_gets_no_force() {
     for model in SurfaceTensionModel::ALL {
-        let run = |sigma: &[Real]| {
-            let mut sim = tension_cubes(Some(sigma), model);
-            for _ in 0..40 {
-                sim.step().unwrap();
-            }
-            sim
-        };
+        let run = |sigma: &[Real]| stepped(tension_cubes(Some(sigma), model), 40);
         let (with, without) = (run(&[0.0, 0.1]), run(&[0.0, 0.0]));
         assert!(
             with.pipeline()
@@ -660,25 +648,38 @@ fn material_without_surface_tension_gets_no_force() {
     }
 }
 
-/// Multi-fluid results are bitwise identical for 1, 2 and 4 threads (ARCHITECTURE.md).
-#[test]
-fn multi_fluid_is_bitwise_identical_for_1_2_4_threads() {
-    let run = |threads: usize| {
+/// `sim` after `steps` steps.
+fn stepped(mut sim: Simulation, steps: usize) -> Simulation {
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
+/// Asserts that `run` ends in bitwise the same [`state`] on 1, 2 and 4 rayon threads.
+fn assert_thread_independent(what: &str, run: impl Fn() -> Simulation + Sync) {
+    let on = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| {
-                let mut sim = RT.build(20);
-                for _ in 0..60 {
-                    sim.step().unwrap();
-                }
-                state(&sim)
-            })
+            .install(|| state(&run()))
     };
-    let one = run(1);
+    let one = on(1);
     for t in [2, 4] {
-        assert!(one == run(t), "state differs with {t} threads");
+        assert!(one == on(t), "{what}: state differs with {t} threads");
+    }
+}
+
+/// Multi-fluid results are bitwise identical for 1, 2 and 4 threads (ARCHITECTURE.md), also
+/// with surface tension of two materials (both force models).
+#[test]
+fn multi_fluid_is_bitwise_identical_for_1_2_4_threads() {
+    assert_thread_independent("Rayleigh-Taylor", || stepped(RT.build(20), 60));
+    for model in SurfaceTensionModel::ALL {
+        assert_thread_independent(model.name(), || {
+            stepped(tension_cubes(Some(&[0.05, 0.1]), model), 40)
+        });
     }
 }
 

@@ -385,23 +385,17 @@ pub fn run_drop_pair(setup: &DropSetup, sigma: [Real; 2]) -> [RestingDrop; 2] {
     // Centres a whole number of spacings from the origin: each drop is cut as `cube` cuts.
     let centre = |k: usize| Vec3::new((1.75 / s).round() * s * [-1.0, 1.0][k], 0.0, 0.0);
     let a = ((1.0 / s).ceil() + 1.0) * s;
-    let mut sim = SimulationBuilder::new(params)
-        .fluid_block(FluidBlock {
-            min: centre(0) - Vec3::splat(a),
-            max: centre(0) + Vec3::splat(a),
+    let mut b = SimulationBuilder::new(params);
+    for k in 0..2 {
+        b = b.fluid_block(FluidBlock {
+            min: centre(k) - Vec3::splat(a),
+            max: centre(k) + Vec3::splat(a),
             layer: Layer::Large,
             velocity: Vec3::ZERO,
-            material: 0,
-        })
-        .fluid_block(FluidBlock {
-            min: centre(1) - Vec3::splat(a),
-            max: centre(1) + Vec3::splat(a),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 1,
-        })
-        .build()
-        .expect("two-drop scene builds");
+            material: k as u16,
+        });
+    }
+    let mut sim = b.build().expect("two-drop scene builds");
     let p = sim.particles_mut();
     let keep: Vec<bool> = (0..p.len())
         .map(|i| (p.x[i] - centre(p.material[i] as usize)).length() < 1.0)
