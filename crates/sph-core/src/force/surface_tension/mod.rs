@@ -18,17 +18,17 @@
 //! `k` ([`Coefficient::PerMaterial`], `Material::surface_tension`), and
 //! [`SurfaceTensionConfig::sigma`] is not read; a single-fluid scene keeps the one `sigma`
 //! ([`Coefficient::Uniform`], the unchanged code path). Both force models are per-particle
-//! (`f_i` depends on `i`'s own colour-field quantities, not on a pair term), so a per-particle
-//! `sigma_i` needs no symmetrisation: neither form conserves momentum exactly in the first
-//! place (the CSF force of a drop sums to zero only by its symmetry), and `sigma_i` changes
-//! nothing there. A material with `sigma_k = 0` gets no force at all.
+//! (`f_i` depends on `i`'s own colour-field quantities, it is not a sum of pair terms), so
+//! there is no pair coefficient to symmetrise: neither form is pair-antisymmetric, so neither
+//! conserves momentum by construction with one `sigma` either, and a per-particle `sigma_i`
+//! does not change that. A material with `sigma_k = 0` gets no force at all.
 //!
 //! Not modelled: the *interfacial* tension between two liquids. The colour field counts every
 //! fluid particle alike, so where two materials touch `c` stays near 1, no particle is
 //! flagged as surface and no force acts; only the liquid-air surface of each material is
-//! under tension. A two-liquid interface would need a colour field per material and a pair
-//! coefficient `sigma_ab` (as in Brackbill et al. 1992, §3, or Solenthaler & Pajarola 2008);
-//! contact angles at walls are not modelled either.
+//! under tension. A liquid-liquid interface would need a colour function that tells the
+//! materials apart (the two-phase indicator of Brackbill et al. 1992) and a coefficient per
+//! pair of materials `sigma_ab`; contact angles at walls are not modelled either.
 //!
 //! ```
 //! use sph_core::{Domain, FluidBlock, Layer, SimParams, SimulationBuilder, Vec3};
