@@ -5,7 +5,7 @@
 //! tests use the CSF model ([`SurfaceTensionModel::Brackbill1992`], the default); the paper's
 //! [MCG03] model breaks a free drop up (see [`SurfaceTensionModel`]).
 mod common;
-use common::droplet::{DropSetup, run_drop, run_drop_pair};
+use common::droplet::{DropSetup, RestingDrop, run_drop, run_drop_pair};
 use common::*;
 use sph_core::{Real, SimParams, SurfaceTensionConfig, SurfaceTensionModel};
 use std::f64::consts::PI;
@@ -127,6 +127,38 @@ fn droplet_period_and_laplace_pressure() {
     assert_eq!(r.escaped, 0);
 }
 
+/// The resting drops of issue #8: the CI set-up at R/s = 6, 2 time units after the relaxation.
+fn resting() -> DropSetup {
+    DropSetup {
+        t_end: 2.0,
+        ..DropSetup::standard(6.0)
+    }
+}
+
+/// Prints a resting drop of [`run_drop_pair`] and asserts it against the Young–Laplace jump
+/// `2 sigma / R` (R its measured radius) within the bound of
+/// [`droplet_period_and_laplace_pressure`], with no particle escaped. Returns the measured
+/// inner pressure.
+fn check_laplace(d: &RestingDrop) -> Real {
+    let laplace = 2.0 * d.sigma / d.r_eff;
+    let p_err = (d.inner_pressure - laplace) / laplace;
+    println!(
+        "sigma {}, rho0 {}: N {}, R_eff {:.4}, rho_core {:.5}, inner pressure {:.4} vs \
+         2 sigma/R {laplace:.4} ({:+.1} %), escaped {}",
+        d.sigma,
+        d.rho0,
+        d.n,
+        d.r_eff,
+        d.rho_core,
+        d.inner_pressure,
+        100.0 * p_err,
+        d.escaped
+    );
+    assert!(p_err.abs() < 0.35, "{d:?}: inner pressure vs {laplace}");
+    assert_eq!(d.escaped, 0, "{d:?}");
+    d.inner_pressure
+}
+
 /// Issue #8: each material's own surface tension. Two resting drops (R = 1, R/s = 6, the set-up
 /// of [`droplet_period_and_laplace_pressure`] without the perturbation) of two materials of
 /// the same density, sigma = 1 and 0.5 (the ratio of water's 0.0728 N/m to 0.0364), in one
@@ -140,44 +172,32 @@ fn droplet_period_and_laplace_pressure() {
 /// density, see above) grows with sigma, so the ratio is much closer than either pressure.
 #[test]
 fn two_materials_laplace_pressure_scales_with_sigma() {
-    let setup = DropSetup {
-        t_end: 2.0,
-        ..DropSetup::standard(6.0)
-    };
-    let drops = run_drop_pair(&setup, [1.0, 0.5]);
-    for d in &drops {
-        let laplace = 2.0 * d.sigma / d.r_eff;
-        println!(
-            "sigma {}: N {}, R_eff {:.4}, rho_core {:.5}, inner pressure {:.4} vs 2 sigma/R {:.4} \
-             ({:+.1} %), escaped {}",
-            d.sigma,
-            d.n,
-            d.r_eff,
-            d.rho_core,
-            d.inner_pressure,
-            laplace,
-            100.0 * (d.inner_pressure - laplace) / laplace,
-            d.escaped
-        );
-    }
-    let ratio = drops[0].inner_pressure / drops[1].inner_pressure;
-    let expected =
-        (2.0 * drops[0].sigma / drops[0].r_eff) / (2.0 * drops[1].sigma / drops[1].r_eff);
+    let drops = run_drop_pair(&resting(), [1.0, 0.5], [1.0, 1.0]);
+    let dp = [check_laplace(&drops[0]), check_laplace(&drops[1])];
+    let ratio = dp[0] / dp[1];
+    let expected = (drops[0].sigma / drops[0].r_eff) / (drops[1].sigma / drops[1].r_eff);
     println!("pressure ratio {ratio:.4} vs Laplace {expected:.4}");
-    for d in &drops {
-        let laplace = 2.0 * d.sigma / d.r_eff;
-        let p_err = (d.inner_pressure - laplace).abs() / laplace;
-        assert!(
-            p_err < 0.35,
-            "sigma {}: inner pressure {} vs {laplace}",
-            d.sigma,
-            d.inner_pressure
-        );
-        assert_eq!(d.escaped, 0);
-    }
     // Measured +2.3 %; with one coefficient for both drops it would be 1.
     assert!(
         (ratio - expected).abs() < 0.1 * expected,
         "ratio {ratio} vs {expected}"
     );
+}
+
+/// Issue #8: the CSF acceleration `2 sigma kappa n / rho0_k` takes each material's own rest
+/// density (`brackbill1992.rs`). Two resting drops of the same sigma = 1 and densities 1 and
+/// 0.5 (otherwise as [`two_materials_laplace_pressure_scales_with_sigma`]): both against
+/// `2 sigma / R` within the single-material bound, and the light drop's jump within 10 % of
+/// the heavy one's.
+///
+/// Measured: density 1: 2.451 against 2.001 (+22.5 %), density 0.5: 2.493 against 2.008
+/// (+24.2 %), ratio light/heavy 1.017. Dividing by the scene's reference density 1 instead
+/// (the code before issue #8's per-material coefficient) gives the light drop 1.226 (-38.7 %)
+/// and the ratio 0.500: this test fails then.
+#[test]
+fn two_densities_laplace_pressure_independent_of_density() {
+    let drops = run_drop_pair(&resting(), [1.0, 1.0], [1.0, 0.5]);
+    let ratio = check_laplace(&drops[1]) / check_laplace(&drops[0]);
+    println!("pressure ratio light/heavy {ratio:.4}");
+    assert!((ratio - 1.0).abs() < 0.1, "ratio {ratio}");
 }

@@ -359,6 +359,8 @@ pub struct RestingDrop {
     pub r_eff: Real,
     /// Mean summation density of the particles within `R/2` of the drop's centroid.
     pub rho_core: Real,
+    /// Its material's rest density `rho0_k`.
+    pub rho0: Real,
     /// Time-mean pressure of the particles within `R/2` of the drop's centroid, over the
     /// second half of the run after the relaxation (the air outside is at 0).
     pub inner_pressure: Real,
@@ -367,16 +369,17 @@ pub struct RestingDrop {
 }
 
 /// Two drops of radius 1 (cut from the lattice of [`cube`], centres at `x = -+1.75`: the
-/// gap of 1.5 is more than three supports, so they never interact), of two materials of
-/// density 1 with surface tension `sigma[0]` and `sigma[1]`, relaxed as in [`run_drop`]
-/// (particles farther than `1.3 R` then removed), then left at rest for `setup.t_end`.
-pub fn run_drop_pair(setup: &DropSetup, sigma: [Real; 2]) -> [RestingDrop; 2] {
+/// gap of 1.5 is more than three supports, so they never interact), of two materials with
+/// surface tension `sigma[k]` and rest density `rho0[k]` (the scene's reference density is
+/// 1), relaxed as in [`run_drop`] (particles farther than `1.3 R` then removed), then left at
+/// rest for `setup.t_end`.
+pub fn run_drop_pair(setup: &DropSetup, sigma: [Real; 2], rho0: [Real; 2]) -> [RestingDrop; 2] {
     let mut params = drop_params(setup, 3.5);
     let s = params.spacing;
     params.materials = (0..2)
         .map(|k| Material {
-            name: format!("sigma {}", sigma[k]),
-            rest_density: params.fluid.rest_density,
+            name: format!("material {k}"),
+            rest_density: rho0[k],
             viscosity: params.fluid.viscosity,
             surface_tension: sigma[k],
             colour: [0, 0, 0],
@@ -453,6 +456,7 @@ pub fn run_drop_pair(setup: &DropSetup, sigma: [Real; 2]) -> [RestingDrop; 2] {
             n: n[k],
             r_eff: (3.0 * mass[k] / (4.0 * PI * rho_core)).cbrt(),
             rho_core,
+            rho0: rho0[k],
             inner_pressure: p_sum[k] / count[k].max(1) as Real,
             escaped: escaped[k],
         }
