@@ -480,6 +480,19 @@ fn two_layer_tank_oil_over_water() {
     check_tank(1.25, [0.012, 0.041]);
 }
 
+/// Oil over water, 1:1.25, at 0.03 m, where the single-fluid tank meets 2 % (`hydrostatic.rs`):
+/// does each layer meet the 2 % of its own rho g H at that resolution? Report only
+/// (the numbers go in the closing note of #8); the bounds of `check_tank` other than the
+/// per-layer one are asserted.
+#[test]
+#[ignore = "long: about 6 minutes on 2 cores; run with --ignored"]
+fn two_layer_tank_oil_over_water_fine() {
+    let m = settled_tank(0.03, 1.25);
+    assert_eq!(m.mixed, 0, "{m:?}");
+    assert!(m.waviness < 1.0, "{m:?}");
+    assert!(m.max_speed < 0.01 * TANK_DEPTH.sqrt(), "{m:?}");
+}
+
 /// The 1:10 contrast. Measured: water RMS 4.62 % of its own rho g H (4.20 % of the
 /// floor pressure), oil 7.93 % (0.72 %); no particle past the interface, waviness 0.06
 /// spacings, largest speed 0.21 % of sqrt(gH): stable and unmixed, but the water rows settle
