@@ -480,14 +480,17 @@ fn two_layer_tank_oil_over_water() {
     check_tank(1.25, [0.012, 0.041]);
 }
 
-/// Oil over water, 1:1.25, at 0.03 m, where the single-fluid tank meets 2 % (`hydrostatic.rs`):
-/// does each layer meet the 2 % of its own rho g H at that resolution? Report only
-/// (the numbers go in the closing note of #8); the bounds of `check_tank` other than the
-/// per-layer one are asserted.
+/// Oil over water, 1:1.25, at 0.03 m (`TANK_SPACING` overrides), where the single-fluid tank
+/// meets 2 % (`hydrostatic.rs`): how close is each layer to the 2 % of its own
+/// rho g H at finer resolution? Measured at 0.03 m (2,700 particles, 70 s on 2 cores): water
+/// 1.04 %, oil 2.33 % (0.045 m: 1.09 %, 3.73 %), no particle past the interface, waviness 0.23
+/// spacings, largest speed 0.95 % of sqrt(gH). Report only; the bounds of `check_tank` other
+/// than the per-layer one are asserted.
 #[test]
-#[ignore = "long: about 6 minutes on 2 cores; run with --ignored"]
+#[ignore = "long: about 70 s on 2 cores at 0.03 m; run with --ignored"]
 fn two_layer_tank_oil_over_water_fine() {
-    let m = settled_tank(0.03, 1.25);
+    let spacing = std::env::var("TANK_SPACING").map_or(0.03, |s| s.parse().expect("TANK_SPACING"));
+    let m = settled_tank(spacing, 1.25);
     assert_eq!(m.mixed, 0, "{m:?}");
     assert!(m.waviness < 1.0, "{m:?}");
     assert!(m.max_speed < 0.01 * TANK_DEPTH.sqrt(), "{m:?}");
