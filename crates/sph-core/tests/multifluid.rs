@@ -484,8 +484,11 @@ fn two_layer_tank_oil_over_water() {
 /// meets 2 % (`hydrostatic.rs`): how close is each layer to the 2 % of its own
 /// rho g H at finer resolution? Measured at 0.03 m (2,700 particles, 70 s on 2 cores): water
 /// 1.04 %, oil 2.33 % (0.045 m: 1.09 %, 3.73 %), no particle past the interface, waviness 0.23
-/// spacings, largest speed 0.95 % of sqrt(gH). Report only; the bounds of `check_tank` other
-/// than the per-layer one are asserted.
+/// spacings, largest speed 0.95 % of sqrt(gH). At 0.02 m (5,940 particles, 200 s) it FAILS:
+/// water +37.6 % bias of its own rho g H, oil +13.4 %, waviness 0.96 spacings, largest speed
+/// 1.76 %, the same with and without the Verlet skin; not understood (the tank helper or the
+/// settling time at that resolution are suspects). Report only; the bounds of `check_tank`
+/// other than the per-layer one are asserted.
 #[test]
 #[ignore = "long: about 70 s on 2 cores at 0.03 m; run with --ignored"]
 fn two_layer_tank_oil_over_water_fine() {
