@@ -11,7 +11,7 @@
 //! - [`export`]: recordings → VTK, PLY and CSV files, one per frame (ParaView, Blender).
 //! - [`mesh`]: free-surface meshes of recorded frames by `splashsurf_lib`, as OBJ or PLY.
 //! - [`render`]: a quick PNG of a frame, coloured by a field, with a legend.
-//! - [`bench`]: `sph bench`: error against wall time on the reference cases, and the paper's
+//! - [`bench`](mod@bench): `sph bench`: error against wall time on the reference cases, and the paper's
 //!   Table 2 on our code.
 
 #![warn(missing_docs)]

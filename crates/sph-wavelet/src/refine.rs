@@ -65,7 +65,7 @@ pub const NEVER: Real = -1.0e12;
 /// An energy threshold, absolute or relative to the current energy distribution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EnergyThreshold {
-    /// A fixed value of `e^` (J/m, see [`crate::criterion::wavelet_energy`]).
+    /// A fixed value of `e^` (J/m, see [`wavelet_energy`](mod@crate::criterion::wavelet_energy)).
     Absolute(Real),
     /// The `percentile`-th percentile (0-100) of `e^` over all particles at this evaluation,
     /// but at least `floor`, so that still water, whose energies are all round-off, refines

@@ -1,5 +1,5 @@
-//! `sph bench`: accuracy against wall time on the reference cases ([`accuracy`], plotted by
-//! [`plot`]) and the paper's Table 2 on our code ([`table2`]). The subcommand's arguments
+//! `sph bench`: accuracy against wall time on the reference cases ([`accuracy`](mod@accuracy), plotted by
+//! [`plot`]) and the paper's Table 2 on our code ([`table2`](mod@table2)). The subcommand's arguments
 //! live here; `main.rs` only dispatches.
 
 pub mod accuracy;

@@ -2,7 +2,7 @@
 //! configuration family, as SVG and PNG (`plotters`).
 //!
 //! plotters is built without a font engine (no system fonts needed): the SVG backend writes
-//! `<text>` elements, and the PNG goes through [`Font8x8`], which draws text with the 8x8
+//! `<text>` elements, and the PNG goes through `Font8x8`, which draws text with the 8x8
 //! bitmap font that `render` uses.
 
 use font8x8::{BASIC_FONTS, UnicodeFonts};

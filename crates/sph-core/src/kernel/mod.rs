@@ -1,7 +1,7 @@
 //! Smoothing kernels.
 //!
 //! Convention: `h` is the **support radius** (the kernel is zero for `r >= h`), as in
-//! [MCG03] and the paper's Table 1 ("large kernel 0.04 m"). Each kernel precomputes its
+//! MCG03 and the paper's Table 1 ("large kernel 0.04 m"). Each kernel precomputes its
 //! normalisation constants for one `h` once ([`Kernel::new`]); a two-scale simulation holds
 //! one instance per layer.
 //!
@@ -11,7 +11,7 @@
 //!   (eq 14);
 //! - [`Kernel::lap`], the scalar "viscous Laplacian" of eq 15, non-negative inside the support.
 //!
-//! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
+//! MCG03: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA.
 
 mod cubic_spline;
@@ -118,7 +118,7 @@ pub fn lattice_sum<K: Kernel>(k: &K, spacing: Real) -> Real {
 /// Which kernel a scene uses, by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum KernelKind {
-    /// The paper's trio ([MCG03]): poly6 for density, spiky gradient for pressure and the
+    /// The paper's trio (MCG03): poly6 for density, spiky gradient for pressure and the
     /// viscosity kernel's Laplacian for viscosity.
     Mueller2003,
     /// Cubic B-spline (Monaghan 1992), support = 2 smoothing lengths.

@@ -34,11 +34,11 @@
 //! of its own material: `a_i = 2 sigma_k kappa_i n_i / rho0_k` ([`super::Coefficient`]; a
 //! single-fluid scene: the one `sigma` and `fluid.rest_density`, bit for bit as before).
 //!
-//! It differs from [MCG03] only in the curvature estimate: [MCG03] takes
+//! It differs from MCG03 only in the curvature estimate: MCG03 takes
 //! `kappa = -lap(c) / |n|`, which near a free surface is dominated by the colour field's
 //! truncation rather than by the geometry; the divergence of the unit normal is not.
 //!
-//! [MCG03]: Müller, Charypar, Gross 2003, SCA '03, eq 19.
+//! MCG03: Müller, Charypar, Gross 2003, SCA '03, eq 19.
 
 use super::Coefficient;
 use super::colour::ColourColumns;

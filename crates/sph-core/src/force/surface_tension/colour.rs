@@ -1,4 +1,4 @@
-//! The colour field of Müller, Charypar & Gross 2003 ([MCG03] §4.4, eqs 15-19) and the pass
+//! The colour field of Müller, Charypar & Gross 2003 (MCG03 §4.4, eqs 15-19) and the pass
 //! that computes it (Algorithm 2 line 1, "find the fluid surface").
 //!
 //! `c_i = sum_j V_j W_ij`, `n_i = grad c_i = sum_j V_j grad W_ij`,
@@ -14,7 +14,7 @@
 //! The pass runs before density (Algorithm 2 line 1), so `V_j` uses the densities of the
 //! previous step (the builder's initial density on the first step).
 //!
-//! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
+//! MCG03: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA '03, pp. 154-159.
 
 use crate::StepError;
@@ -38,7 +38,7 @@ pub const COLOUR_FIELD: &str = "colour field";
 /// for the other kernels the Brookshaw form `-2 W'/r`. The colour field differentiates `W`
 /// itself, so it needs the true gradient and the true Laplacian `lap W = W'' + (2/r) W'`.
 pub trait ColourKernel: Kernel {
-    /// `dW/dr` of [`Kernel::w`] (for [`Mueller2003`] the poly6 gradient, [MCG03] eq 20).
+    /// `dW/dr` of [`Kernel::w`] (for [`Mueller2003`] the poly6 gradient, MCG03 eq 20).
     fn colour_dw_dr(&self, r: Real) -> Real;
     /// True Laplacian `W''(r) + 2 W'(r) / r` of [`Kernel::w`] (finite at `r = 0`).
     fn true_lap(&self, r: Real) -> Real;
@@ -65,7 +65,7 @@ impl ColourKernel for Mueller2003 {
         -6.0 * poly6_k(h) * r * d * d
     }
 
-    /// poly6: `lap W = -6 k (h^2 - r^2)(3 h^2 - 7 r^2)` ([MCG03] §4.4 uses
+    /// poly6: `lap W = -6 k (h^2 - r^2)(3 h^2 - 7 r^2)` (MCG03 §4.4 uses
     /// `-945 / (32 pi h^9) (h^2 - r^2)(3 h^2 - 7 r^2)`).
     #[inline]
     fn true_lap(&self, r: Real) -> Real {

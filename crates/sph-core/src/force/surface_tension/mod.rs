@@ -65,15 +65,15 @@ use crate::simulation::Simulation;
 
 /// Which surface-tension force acts on the surface particles.
 ///
-/// The default is [`SurfaceTensionModel::Brackbill1992`], not the paper's [MCG03] model: on
-/// a free drop (`examples/droplet.rs`, R/s = 6, zero gravity) the [MCG03] curvature
+/// The default is [`SurfaceTensionModel::Brackbill1992`], not the paper's MCG03 model: on
+/// a free drop (`examples/droplet.rs`, R/s = 6, zero gravity) the MCG03 curvature
 /// `-lap(c)/|n|` is dominated by the truncation of the colour field at the free surface (it
 /// is large even on a flat surface), so the pressure inside a drop came out near
 /// `10 sigma/R` instead of Laplace's `2 sigma/R` and the drop broke up within 3 s; the CSF
 /// model gives the Laplace pressure and the Rayleigh period (see
 /// `tests/surface_tension_droplet.rs`). `model = "mueller2003"` keeps the paper's model.
 ///
-/// [MCG03]: Müller, Charypar, Gross 2003, SCA '03, eq 19.
+/// MCG03: Müller, Charypar, Gross 2003, SCA '03, eq 19.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SurfaceTensionModel {
     /// Müller, Charypar & Gross 2003, eq 19: `f = -sigma lap(c) n/|n|`. The paper's model

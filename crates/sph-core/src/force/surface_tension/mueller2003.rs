@@ -1,4 +1,4 @@
-//! Surface tension of Müller, Charypar & Gross 2003 ([MCG03] §4.4, eq 19), the model the paper
+//! Surface tension of Müller, Charypar & Gross 2003 (MCG03 §4.4, eq 19), the model the paper
 //! applies to its surface particles (§5, Algorithm 3 line 1).
 //!
 //! `f_i = -sigma lap(c_i) n_i / |n_i|` (a force density, N/m^3) on surface particles, so the
@@ -19,7 +19,7 @@
 //!
 //! Materials: particle `i` of material `k` takes `sigma_k` ([`super::Coefficient`]).
 //!
-//! [MCG03]: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
+//! MCG03: Müller, Charypar, Gross 2003, "Particle-based fluid simulation for interactive
 //! applications", SCA '03.
 
 use super::Coefficient;
@@ -32,7 +32,7 @@ use rayon::prelude::*;
 /// Name in the pipeline and timing report.
 pub const NAME: &str = "surface tension (mueller2003)";
 
-/// [MCG03] eq 19 on the particles the colour-field pass flagged as surface.
+/// MCG03 eq 19 on the particles the colour-field pass flagged as surface.
 pub struct Mueller2003Tension {
     sigma: Coefficient,
     cols: ColourColumns,
