@@ -55,26 +55,15 @@ pub fn elastic_energy(sim: &Simulation) -> Real {
 }
 
 /// Largest distance by which a fluid particle lies outside the box `[min, max]` on the
-/// non-periodic axes (0 when all are inside). `open_top` ignores the +z face.
+/// non-periodic axes (0 when all are inside): the deepest `Solid::depth` of that tank.
+/// `open_top` ignores the +z face.
 pub fn penetration(sim: &Simulation, min: Vec3, max: Vec3, open_top: bool) -> Real {
+    let tank = Solid::Tank { min, max, open_top };
     let periodic = sim.params().domain.periodic;
     sim.particles()
         .x
         .iter()
-        .map(|x| {
-            (0..3)
-                .filter(|&k| !periodic[k])
-                .map(|k| {
-                    let below = min[k] - x[k];
-                    let above = if k == 2 && open_top {
-                        0.0
-                    } else {
-                        x[k] - max[k]
-                    };
-                    below.max(above)
-                })
-                .fold(0.0, Real::max)
-        })
+        .map(|&x| tank.depth(x, periodic))
         .fold(0.0, Real::max)
 }
 

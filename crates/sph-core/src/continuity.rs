@@ -16,7 +16,7 @@
 use crate::boundary::Boundary;
 use crate::eos::Tait;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support, pair_pass};
+use crate::kernel::{Kernel, pair_pass};
 use crate::math::{Real, Vec3};
 use crate::params::SimParams;
 use crate::particles::Particles;
@@ -101,7 +101,7 @@ fn density_rate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             let kj = if SINGLE { ki } else { &k[layer[j].index()] };
             let xij = domain.separation_as::<PERIODIC>(xi, x[j]);
             let d2 = xij.length_squared();
-            if outside_pair_support::<K, SINGLE>(ki, kj, hi2, d2) || d2 <= 0.0 {
+            if d2 <= 0.0 {
                 continue;
             }
             let r = d2.sqrt();

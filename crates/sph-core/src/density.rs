@@ -5,7 +5,7 @@
 
 use crate::boundary::Boundary;
 use crate::grid::NeighborLists;
-use crate::kernel::{Kernel, outside_pair_support, pair_pass};
+use crate::kernel::{Kernel, pair_pass};
 use crate::math::Real;
 use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
@@ -59,15 +59,9 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             let ki = &k[layer[i].index()];
             let xi = x[i];
             let mut sum = mass[i] * ki.w_zero();
-            let hi = ki.support();
-            let hi2 = hi * hi;
             for &j in nb.of(i) {
                 let j = j as usize;
                 let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
-                // Out of range (lists wider than the pair radius): the term is exactly zero.
-                if outside_pair_support::<K, SINGLE>(ki, &k[layer[j].index()], hi2, d2) {
-                    continue;
-                }
                 let r = d2.sqrt();
                 let wi = ki.w(r);
                 // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
@@ -85,9 +79,6 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
                 let d2 = domain
                     .separation_as::<PERIODIC>(xi, boundary.x[b])
                     .length_squared();
-                if d2 >= hi2 {
-                    continue;
-                }
                 wall += boundary.volume[b] * ki.w(d2.sqrt());
             }
             // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.

@@ -533,10 +533,13 @@ impl Simulation {
                         .transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
             }
             if skin > 0.0 {
+                // The positions' buffer of the last lists is reused.
+                let mut x0 = self.verlet.take().map_or_else(Vec::new, |v| v.x);
+                x0.clone_from(x);
                 self.verlet = Some(Verlet {
                     fluid: lists.0,
                     wall: lists.1,
-                    x: x.clone(),
+                    x: x0,
                     skin,
                 });
             } else {
@@ -835,8 +838,6 @@ fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sy
 /// Radius class of particle `i` from the layer column.
 type LayerClass = fn(&[Layer], usize) -> usize;
 
-/// The lists the built-in passes iterate: the Verlet supersets where there are any (the passes
-/// skip out-of-range pairs), else the exact lists.
 /// Verlet lists: the fluid and wall lists of radius `support + skin` and the positions they
 /// were built at.
 struct Verlet {

@@ -164,7 +164,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             self.rho0
         };
         let hi = ki.support();
-        let hi2 = hi * hi;
         // Pair terms LANES at a time (`crate::lanes`): `sp` sums `x_ij s_ij` (pressure and
         // artificial viscosity both act along `gradW_ij = x_ij dW/r`), `sv` sums
         // `(v_j - v_i) c_ij` (eq 15). Each lane loop is straight-line code, so it vectorises.
@@ -194,17 +193,16 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 let dwi = ki.dw_dr(r[l]);
                 if SINGLE {
                     dw[l] = dwi;
-                    active[l] = (d2[l] < hi2) & (r[l] > 0.0);
+                    // The lists are exact (within the pair radius): only a padding lane
+                    // (zero separation) is out.
+                    active[l] = r[l] > 0.0;
                 } else {
                     // Both layers' kernels, then the neighbour's: a select, not a branch.
                     let (d0, d1) = (k[0].dw_dr(r[l]), k[1].dw_dr(r[l]));
                     let (h0, h1) = (k[0].support(), k[1].support());
                     hj[l] = if small[l] { h1 } else { h0 };
                     dw[l] = 0.5 * (dwi + if small[l] { d1 } else { d0 });
-                    // A pair beyond both supports (lists wider than the pair radius)
-                    // adds nothing.
-                    let h = hi.max(hj[l]);
-                    active[l] = (d2[l] < h * h) & (r[l] > 0.0);
+                    active[l] = r[l] > 0.0;
                 }
             }
             // Eq 14, and Monaghan's `-m_j Pi_ij`, both per unit of `gradW_ij`.
@@ -275,7 +273,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         let (boundary, alpha, c0) = (self.boundary, self.alpha, self.c0);
         let (xi, vi, rho_i) = (self.x[i], self.v[i], self.rho[i]);
         let hi = ki.support();
-        let hi2 = hi * hi;
         let rho0_i2 = rho0_i * rho0_i;
         // The wall term takes `p_i / rho_i^2` also in a multi-fluid scene.
         let pi_wall = if MULTI {
@@ -310,7 +307,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
             for l in 0..LANES {
                 let d2 = norm2(&xib, l);
                 let r = d2.sqrt();
-                let active = (d2 < hi2) & (r > 0.0);
+                let active = r > 0.0;
                 let mut t = pressure::coefficient(psi[l], pi_wall, pb[l]);
                 if alpha > 0.0 {
                     let vx = vi.x * xib[0][l] + vi.y * xib[1][l] + vi.z * xib[2][l];

@@ -59,6 +59,20 @@ impl Compact {
     }
 }
 
+/// The `nc x nc` table of squared pair radii `max(r_a, r_b)^2` of the radius classes, computed
+/// as `build` does (`r * r`), and whether every class has the same radius.
+fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
+    let nc = radius.len();
+    let mut r2 = vec![0.0; nc * nc];
+    for a in 0..nc {
+        for b in 0..nc {
+            let r = radius[a].max(radius[b]);
+            r2[a * nc + b] = r * r;
+        }
+    }
+    (r2, nc == 1 || (1..nc).all(|c| radius[c] == radius[0]))
+}
+
 /// Per-block results: list lengths and concatenated indices.
 pub(super) type Block = (Vec<u32>, Vec<u32>);
 
@@ -171,15 +185,7 @@ impl NeighborLists {
         let domain = *grid.domain();
         let n = x.len();
         let nc = radius.len();
-        // Squared pair radii `max(r_a, r_b)^2`, computed as `build` does (`r * r`).
-        let mut r2 = vec![0.0; nc * nc];
-        for a in 0..nc {
-            for b in 0..nc {
-                let r = radius[a].max(radius[b]);
-                r2[a * nc + b] = r * r;
-            }
-        }
-        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let (r2, single) = pair_radii2(radius);
         let identity = grid.order_is_identity();
         let order = grid.order();
         if identity && n > 0 {
@@ -283,15 +289,7 @@ impl NeighborLists {
     ) -> (Self, Self) {
         let n = x.len();
         debug_assert!(lists.len() == n && static_lists.len() == n);
-        let nc = radius.len();
-        let mut r2 = vec![0.0; nc * nc];
-        for a in 0..nc {
-            for b in 0..nc {
-                let r = radius[a].max(radius[b]);
-                r2[a * nc + b] = r * r;
-            }
-        }
-        let single = nc == 1 || (1..nc).all(|c| radius[c] == radius[0]);
+        let (r2, single) = pair_radii2(radius);
         let parts = super::cell_lists::filter_blocks::<PERIODIC>(
             lists,
             static_lists,

@@ -51,27 +51,6 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     }
 }
 
-/// Whether a pair at squared distance `d2` lies outside the larger of the two supports, the
-/// range of the two-scale pair sums (eqs 4, 14, 15): such a pair (in lists wider than the
-/// pair radius, e.g. the Verlet lists' transposed wall-to-fluid lists) adds exactly zero and is
-/// skipped. `hi2 = h_i^2`; with one layer (`SINGLE`) both
-/// kernels are the same instance and the test is `d2 >= h_i^2`.
-#[inline(always)]
-pub(crate) fn outside_pair_support<K: Kernel, const SINGLE: bool>(
-    ki: &K,
-    kj: &K,
-    hi2: Real,
-    d2: Real,
-) -> bool {
-    let lim = if SINGLE {
-        hi2
-    } else {
-        let h = ki.support().max(kj.support());
-        h * h
-    };
-    d2 >= lim
-}
-
 /// Calls `$f::<$K, PERIODIC, SINGLE, ...>(args)` with the two const flags of the pair loops
 /// (eqs 4, 14, 15 and the continuity equation) set from `$periodic` (any periodic axis) and
 /// `$single` (one layer only): static dispatch, so the pair loop tests neither.
