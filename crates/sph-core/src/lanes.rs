@@ -17,19 +17,19 @@
 use crate::math::{Real, Vec3};
 
 /// Pairs evaluated together.
-pub(crate) const LANES: usize = 4;
+pub const LANES: usize = 4;
 
 /// One value per lane.
-pub(crate) type Lanes = [Real; LANES];
+pub type Lanes = [Real; LANES];
 
 /// Per-lane partial sums of a scalar.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct LaneSum(Lanes);
+pub struct LaneSum(Lanes);
 
 impl LaneSum {
     /// Adds `v[l]` into lane `l`.
     #[inline(always)]
-    pub(crate) fn add(&mut self, v: &Lanes) {
+    pub fn add(&mut self, v: &Lanes) {
         for l in 0..LANES {
             self.0[l] += v[l];
         }
@@ -37,19 +37,19 @@ impl LaneSum {
 
     /// The sum, `(s0 + s1) + (s2 + s3)`.
     #[inline(always)]
-    pub(crate) fn total(&self) -> Real {
+    pub fn total(&self) -> Real {
         (self.0[0] + self.0[1]) + (self.0[2] + self.0[3])
     }
 }
 
 /// Per-lane partial sums of a vector.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct LaneSum3([LaneSum; 3]);
+pub struct LaneSum3([LaneSum; 3]);
 
 impl LaneSum3 {
     /// Adds `d[k][l] * s[l]` into lane `l` of component `k`.
     #[inline(always)]
-    pub(crate) fn add_scaled(&mut self, d: &[Lanes; 3], s: &Lanes) {
+    pub fn add_scaled(&mut self, d: &[Lanes; 3], s: &Lanes) {
         for k in 0..3 {
             let mut t = [0.0; LANES];
             for l in 0..LANES {
@@ -61,23 +61,23 @@ impl LaneSum3 {
 
     /// The sum, component by component as [`LaneSum::total`].
     #[inline(always)]
-    pub(crate) fn total(&self) -> Vec3 {
+    pub fn total(&self) -> Vec3 {
         Vec3::new(self.0[0].total(), self.0[1].total(), self.0[2].total())
     }
 }
 
 /// `v` for a true lane, else 0 (a select: NaN or infinity in an unused lane stays out).
 #[inline(always)]
-pub(crate) fn keep(active: bool, v: Real) -> Real {
+pub fn keep(active: bool, v: Real) -> Real {
     if active { v } else { 0.0 }
 }
 
 /// A 3-vector spread over lanes: component `k` of lane `l` is `v[k][l]`.
-pub(crate) type Lanes3 = [Lanes; 3];
+pub type Lanes3 = [Lanes; 3];
 
 /// Stores `v` in lane `l` of `out`.
 #[inline(always)]
-pub(crate) fn put3(out: &mut Lanes3, l: usize, v: Vec3) {
+pub fn put3(out: &mut Lanes3, l: usize, v: Vec3) {
     out[0][l] = v.x;
     out[1][l] = v.y;
     out[2][l] = v.z;
@@ -85,12 +85,12 @@ pub(crate) fn put3(out: &mut Lanes3, l: usize, v: Vec3) {
 
 /// `|d|^2` of lane `l`, in `Vec3::length_squared`'s order `(x x + y y) + z z`.
 #[inline(always)]
-pub(crate) fn norm2(d: &Lanes3, l: usize) -> Real {
+pub fn norm2(d: &Lanes3, l: usize) -> Real {
     d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]
 }
 
 /// `a . b` of lane `l`.
 #[inline(always)]
-pub(crate) fn dot(a: &Lanes3, b: &Lanes3, l: usize) -> Real {
+pub fn dot(a: &Lanes3, b: &Lanes3, l: usize) -> Real {
     a[0][l] * b[0][l] + a[1][l] * b[1][l] + a[2][l] * b[2][l]
 }

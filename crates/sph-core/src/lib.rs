@@ -64,7 +64,7 @@ pub mod error;
 pub(crate) mod force;
 pub mod grid;
 pub mod kernel;
-pub(crate) mod lanes;
+pub mod lanes;
 pub mod material;
 pub mod math;
 pub mod multifluid;
@@ -75,7 +75,7 @@ pub mod reduce;
 pub mod refine;
 pub mod rng;
 pub mod shifting;
-pub(crate) mod simd;
+pub mod simd;
 pub mod simulation;
 pub mod timing;
 

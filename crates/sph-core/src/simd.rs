@@ -13,7 +13,7 @@
 /// A piece of work to compile for the widest vector instructions: [`Vectorised::run`] must be
 /// `#[inline(always)]`, so that its body, and the loops it inlines, are compiled inside the
 /// wide function (a closure would stay a separate function, compiled for the baseline).
-pub(crate) trait Vectorised {
+pub trait Vectorised {
     /// What the work returns.
     type Output;
     /// Does the work.
@@ -23,7 +23,7 @@ pub(crate) trait Vectorised {
 /// Runs `work` compiled for the widest instruction set available (see the module docs).
 #[inline(always)]
 #[allow(unsafe_code)]
-pub(crate) fn vectorised<W: Vectorised>(work: W) -> W::Output {
+pub fn vectorised<W: Vectorised>(work: W) -> W::Output {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f")
@@ -57,7 +57,7 @@ fn avx2<W: Vectorised>(work: W) -> W::Output {
 
 /// A per-particle computation for [`par_map`]: [`ParticleMap::at`] must be
 /// `#[inline(always)]` (see [`Vectorised`]).
-pub(crate) trait ParticleMap: Sync {
+pub trait ParticleMap: Sync {
     /// The value computed for one particle.
     type Out: Send;
     /// The value of particle `i`.
@@ -86,7 +86,7 @@ impl<M: ParticleMap> Vectorised for MapBlock<'_, M> {
 
 /// `out[i] = map.at(i)` for every `i`, in parallel blocks, each [`vectorised`]. Each value
 /// depends on `i` only, so the result does not depend on the thread count.
-pub(crate) fn par_map<M: ParticleMap>(map: &M, out: &mut [M::Out]) {
+pub fn par_map<M: ParticleMap>(map: &M, out: &mut [M::Out]) {
     use rayon::prelude::*;
     out.par_chunks_mut(MAP_BLOCK)
         .enumerate()

@@ -315,6 +315,11 @@ impl Simulation {
         &self.neighbors
     }
 
+    /// The fluid-to-wall neighbour lists of the last step (exact, as [`Self::neighbor_lists`]).
+    pub fn boundary_neighbor_lists(&self) -> &NeighborLists {
+        &self.boundary_neighbors
+    }
+
     /// Names of the passes and forces that are built, in pipeline order.
     pub fn pipeline(&self) -> Vec<&'static str> {
         let mut v = vec![pass_names::NEIGHBOR_SEARCH];

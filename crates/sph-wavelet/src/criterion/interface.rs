@@ -22,8 +22,9 @@
 //! Large-only scale `h_L` would let children between `h_S` and `h_L` from the interface merge
 //! back at once). Refined band: within `h_S = h_L / cbrt(n)` of the interface on both sides.
 
-use super::{Neighborhood, for_each_in_scale};
-use rayon::prelude::*;
+use super::{Neighborhood, psi_lanes};
+use sph_core::lanes::{LANES, LaneSum, keep};
+use sph_core::simd::{ParticleMap, par_map};
 use sph_core::{Layer, Real};
 
 /// Column of the material-interface indicator `chi` (dimensionless, in [0, 1)).
@@ -32,17 +33,40 @@ pub const INTERFACE_COLUMN: &str = "material_interface";
 /// Writes `chi_i` of every particle into `out`.
 pub fn material_interface(nb: &Neighborhood<'_>, material: &[u16], out: &mut [Real]) {
     let s = nb.layers.support[Layer::Small.index()];
-    let inv_s2 = 1.0 / (s * s);
-    out.par_iter_mut().enumerate().for_each(|(i, chi)| {
-        // The self term: psi(0) = 1, and the indicator of `i` against itself is 0.
-        let (mut psi_sum, mut other) = (1.0, 0.0);
-        for_each_in_scale(nb, i, inv_s2, |j, psi| {
-            psi_sum += psi;
-            if material[j] != material[i] {
-                other += psi;
+    let map = InterfaceMap {
+        nb,
+        material,
+        inv_s2: 1.0 / (s * s),
+    };
+    par_map(&map, out);
+}
+
+/// `chi_i` for one particle.
+struct InterfaceMap<'a> {
+    nb: &'a Neighborhood<'a>,
+    material: &'a [u16],
+    inv_s2: Real,
+}
+
+impl ParticleMap for InterfaceMap<'_> {
+    type Out = Real;
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> Real {
+        let (nb, material) = (self.nb, self.material);
+        let mut psi_sum = LaneSum::default();
+        let mut other = LaneSum::default();
+        for chunk in nb.lists.of(i).chunks(LANES) {
+            let psi = psi_lanes(nb, nb.x[i], chunk, self.inv_s2);
+            let mut c = [0.0; LANES];
+            for (l, &j) in chunk.iter().enumerate() {
+                c[l] = keep(material[j as usize] != material[i], psi[l]);
             }
-        });
-        // psi > 0 inside the scale, so psi_sum >= 1 and 0 <= chi < 1.
-        *chi = other / psi_sum;
-    });
+            psi_sum.add(&psi);
+            other.add(&c);
+        }
+        // The self term: psi(0) = 1, and the indicator of `i` against itself is 0. psi > 0
+        // inside the scale, so psi_sum >= 1 and 0 <= chi < 1.
+        other.total() / (1.0 + psi_sum.total())
+    }
 }

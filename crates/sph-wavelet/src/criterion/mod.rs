@@ -15,7 +15,8 @@ pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, wavelet_energy};
 
 use sph_core::grid::{NeighborGrid, NeighborLists};
-use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, StepContext, Vec3};
+use sph_core::lanes::{LANES, Lanes, keep};
+use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, Real, StepContext, Vec3};
 
 /// Column of the wavelet-transformed energy `e^` (eq 11).
 pub const ENERGY_COLUMN: &str = "wavelet_energy";
@@ -45,7 +46,7 @@ pub struct Neighborhood<'a> {
 impl<'a> Neighborhood<'a> {
     /// Support radius of particle `i`.
     #[inline]
-    pub fn h(&self, i: usize) -> sph_core::Real {
+    pub fn h(&self, i: usize) -> Real {
         self.layers.support[self.layer[i].index()]
     }
 
@@ -81,24 +82,27 @@ pub fn build_lists(
     NeighborLists::build(&grid, x, h, x, h, true)
 }
 
-/// Calls `f(j, psi)` for every neighbour `j` of `i` inside the wavelet scale `s`
-/// (`|x_ij| < s`, `inv_s2 = 1 / s^2`), with the Mexican hat `psi(|x_ij| / s)` of eq 10, in
-/// list order: the sum of eq 9, shared by the energy and the material-interface criteria.
-#[inline]
-pub(crate) fn for_each_in_scale(
-    nb: &Neighborhood<'_>,
-    i: usize,
-    inv_s2: sph_core::Real,
-    mut f: impl FnMut(usize, sph_core::Real),
-) {
-    let xi = nb.x[i];
-    for &j in nb.lists.of(i) {
-        let j = j as usize;
-        let q2 = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
-        if q2 < 1.0 {
-            f(j, mexican_hat(q2));
-        }
+/// The Mexican hat `psi(|x_ij| / s)` of eq 10 for the neighbours `chunk` (at most [`LANES`]
+/// of them) of the particle at `xi`, one per lane: 0 outside the scale (`|x_ij| >= s`,
+/// `inv_s2 = 1 / s^2`) and in the padding lanes of a short chunk. The terms of eq 9, shared by
+/// the energy and the material-interface criteria, are summed lane by lane
+/// ([`sph_core::lanes`]), so the loop vectorises.
+#[inline(always)]
+pub(crate) fn psi_lanes(nb: &Neighborhood<'_>, xi: Vec3, chunk: &[u32], inv_s2: Real) -> Lanes {
+    let mut q2 = [1.0; LANES];
+    for (l, &j) in chunk.iter().enumerate() {
+        q2[l] = nb.domain.separation(xi, nb.x[j as usize]).length_squared() * inv_s2;
     }
+    // Every lane evaluated, then masked, in two loops: with the select in the same loop the
+    // compiler moves the polynomial under a branch and leaves it scalar.
+    let mut psi = [0.0; LANES];
+    for l in 0..LANES {
+        psi[l] = mexican_hat(q2[l].min(1.0));
+    }
+    for l in 0..LANES {
+        psi[l] = keep(q2[l] < 1.0, psi[l]);
+    }
+    psi
 }
 
 /// Returns the step's neighbour lists, or freshly built ones if they are stale.

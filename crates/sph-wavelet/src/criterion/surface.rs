@@ -20,6 +20,8 @@
 
 use super::Neighborhood;
 use rayon::prelude::*;
+use sph_core::lanes::{LANES, LaneSum, LaneSum3, keep, norm2, put3};
+use sph_core::simd::{ParticleMap, par_map};
 use sph_core::{Real, Vec3};
 
 /// How surface particles are found.
@@ -70,29 +72,76 @@ pub fn detect_surface(
 }
 
 fn offset(nb: &Neighborhood<'_>, volume: &[Real], threshold: Real, out: &mut [bool]) {
-    out.par_iter_mut().enumerate().for_each(|(i, s)| {
+    par_map(
+        &OffsetMap {
+            nb,
+            volume,
+            threshold,
+        },
+        out,
+    );
+}
+
+/// The centroid-offset test of one particle.
+struct OffsetMap<'a> {
+    nb: &'a Neighborhood<'a>,
+    volume: &'a [Real],
+    threshold: Real,
+}
+
+impl ParticleMap for OffsetMap<'_> {
+    type Out = bool;
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> bool {
+        let nb = self.nb;
         let (xi, h) = (nb.x[i], nb.h(i));
-        let h2 = h * h;
-        let mut vsum = volume[i];
-        let mut first = Vec3::ZERO;
-        let mut add = |d: Vec3, vol: Real| {
-            if d.length_squared() < h2 {
-                vsum += vol;
-                first += d * vol;
-            }
-        };
-        for &j in nb.lists.of(i) {
-            let j = j as usize;
-            add(nb.domain.separation(nb.x[j], xi), volume[j]);
-        }
+        let mut moments = Moments::default();
+        moments.add(nb, xi, h * h, nb.lists.of(i), nb.x, self.volume);
         if let Some((b, bl)) = nb.boundary {
-            for &k in bl.of(i) {
-                let k = k as usize;
-                add(nb.domain.separation(b.x[k], xi), b.volume[k]);
-            }
+            moments.add(nb, xi, h * h, bl.of(i), &b.x, &b.volume);
         }
-        *s = (first / vsum).length() > threshold * h;
-    });
+        // The self term: volume V_i at zero offset.
+        let first = moments.first.total() / (self.volume[i] + moments.volume.total());
+        first.length() > self.threshold * h
+    }
+}
+
+/// `sum_j V_j` and `sum_j V_j (x_j - x_i)` over the neighbours within `h`, lane by lane.
+#[derive(Default)]
+struct Moments {
+    volume: LaneSum,
+    first: LaneSum3,
+}
+
+impl Moments {
+    /// Adds the neighbours `ids` (into `x` and `vol`) of the particle at `xi` within
+    /// `sqrt(h2)`.
+    #[inline(always)]
+    fn add(
+        &mut self,
+        nb: &Neighborhood<'_>,
+        xi: Vec3,
+        h2: Real,
+        ids: &[u32],
+        x: &[Vec3],
+        vol: &[Real],
+    ) {
+        for chunk in ids.chunks(LANES) {
+            let mut d = [[0.0; LANES]; 3];
+            let mut v = [0.0; LANES];
+            for (l, &j) in chunk.iter().enumerate() {
+                put3(&mut d, l, nb.domain.separation(x[j as usize], xi));
+                v[l] = vol[j as usize];
+            }
+            let mut w = [0.0; LANES];
+            for l in 0..LANES {
+                w[l] = keep(norm2(&d, l) < h2, v[l]);
+            }
+            self.volume.add(&w);
+            self.first.add_scaled(&d, &w);
+        }
+    }
 }
 
 fn implicit(nb: &Neighborhood<'_>, out: &mut [bool]) {

@@ -29,8 +29,9 @@
 //! Units: `u^` is in m^(1/2)/s because of the `1/sqrt(s)` of eq 9, so `e^` is in J/m; use the
 //! percentile thresholds of [`crate::refine::EnergyThreshold`] to avoid picking absolute values.
 
-use super::{Neighborhood, for_each_in_scale};
-use rayon::prelude::*;
+use super::{Neighborhood, psi_lanes};
+use sph_core::lanes::{LANES, LaneSum, LaneSum3, put3};
+use sph_core::simd::{ParticleMap, par_map};
 use sph_core::{Real, Vec3};
 
 /// Which form of eqs 9-11 to evaluate.
@@ -60,11 +61,46 @@ impl WaveletForm {
     }
 }
 
-/// The Mexican-hat mother wavelet `psi(q) = (1 - q^2) exp(-q^2 / 2)`, from `q^2`.
-#[inline]
+/// The Mexican-hat mother wavelet `psi(q) = (1 - q^2) exp(-q^2 / 2)`, from `q^2` in `[0, 1]`
+/// (the scale ball, the only place eq 10 is evaluated).
+///
+/// `exp(-x)` for `x = q^2 / 2` in `[0, 1/2]` is its Taylor polynomial of degree 15: the first
+/// omitted term, `0.5^16 / 16! = 7e-19`, bounds the truncation (an alternating series), far
+/// below the `f64` round-off of the value (>= 0.6), so this is `exp` to a few ulp (test
+/// `mexican_hat_matches_std_exp`). Unlike the libm call it is straight-line arithmetic that
+/// vectorises over lanes, and it is evaluated in Estrin's scheme (pairs, then pairs of pairs
+/// in `x^2`, `x^4`, `x^8`), whose dependency chain is 4 multiply-adds deep where Horner's is 15:
+/// measured at 120k particles on one thread, the pass took 32.7 ms with Horner's scheme.
+#[inline(always)]
 pub fn mexican_hat(q2: Real) -> Real {
-    (1.0 - q2) * (-0.5 * q2).exp()
+    let c = &TAYLOR_EXP_NEG;
+    let x = 0.5 * q2;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let mut a = [0.0; 8];
+    for k in 0..8 {
+        a[k] = c[2 * k] + c[2 * k + 1] * x;
+    }
+    let mut b = [0.0; 4];
+    for k in 0..4 {
+        b[k] = a[2 * k] + a[2 * k + 1] * x2;
+    }
+    let d0 = b[0] + b[1] * x4;
+    let d1 = b[2] + b[3] * x4;
+    (1.0 - q2) * (d0 + d1 * x8)
 }
+
+/// `(-1)^k / k!` for `k = 0..16`: the Taylor coefficients of `exp(-x)`.
+const TAYLOR_EXP_NEG: [Real; 16] = {
+    let mut c = [1.0; 16];
+    let mut k = 1;
+    while k < 16 {
+        c[k] = -c[k - 1] / k as Real;
+        k += 1;
+    }
+    c
+};
 
 /// Writes `e^_i` (eq 11) of every particle into `out`.
 pub fn wavelet_energy(
@@ -74,30 +110,79 @@ pub fn wavelet_energy(
     form: WaveletForm,
     out: &mut [Real],
 ) {
-    let m_large = nb.layers.mass[0];
-    out.par_iter_mut().enumerate().for_each(|(i, e)| {
+    let map = EnergyMap {
+        nb,
+        v,
+        mass,
+        relative: form == WaveletForm::Relative,
+        m_large: nb.layers.mass[0],
+    };
+    par_map(&map, out);
+}
+
+/// Eqs 9-11 for one particle.
+struct EnergyMap<'a> {
+    nb: &'a Neighborhood<'a>,
+    v: &'a [Vec3],
+    mass: &'a [Real],
+    relative: bool,
+    m_large: Real,
+}
+
+impl ParticleMap for EnergyMap<'_> {
+    type Out = Real;
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> Real {
+        let (nb, v) = (self.nb, self.v);
         let s = nb.h(i);
         let inv_s2 = 1.0 / (s * s);
-        let vi = v[i];
-        // The self term: psi(0) = 1.
-        let (mut psi_sum, mut acc) = match form {
-            WaveletForm::Paper => (1.0, vi),
-            WaveletForm::Relative => (1.0, Vec3::ZERO),
+        let (xi, vi) = (nb.x[i], v[i]);
+        // Relative form: u_j - u_i; paper form: u_j (minus zero, the same bits).
+        let origin = if self.relative { vi } else { Vec3::ZERO };
+        let mut psi_sum = LaneSum::default();
+        let mut acc = LaneSum3::default();
+        for chunk in nb.lists.of(i).chunks(LANES) {
+            let psi = psi_lanes(nb, xi, chunk, inv_s2);
+            let mut u = [[0.0; LANES]; 3];
+            for (l, &j) in chunk.iter().enumerate() {
+                put3(&mut u, l, v[j as usize] - origin);
+            }
+            psi_sum.add(&psi);
+            acc.add_scaled(&u, &psi);
+        }
+        // The self term: psi(0) = 1 times u_i - origin.
+        let u_hat = (vi - origin + acc.total()) / (s.sqrt() * (1.0 + psi_sum.total()));
+        // Eq 9 above (psi_sum >= 1 by construction, module docs); eq 11:
+        let m = if self.relative {
+            self.m_large
+        } else {
+            self.mass[i]
         };
-        for_each_in_scale(nb, i, inv_s2, |j, psi| {
-            psi_sum += psi;
-            acc += psi
-                * match form {
-                    WaveletForm::Paper => v[j],
-                    WaveletForm::Relative => v[j] - vi,
-                };
-        });
-        // Eq 9; psi_sum >= 1 by construction (module docs).
-        let u_hat = acc / (s.sqrt() * psi_sum);
-        let m = match form {
-            WaveletForm::Paper => mass[i],
-            WaveletForm::Relative => m_large,
-        };
-        *e = 0.5 * m * u_hat.length_squared();
-    });
+        0.5 * m * u_hat.length_squared()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mexican_hat;
+    use sph_core::Real;
+
+    /// The polynomial `exp` of [`mexican_hat`] against the standard library's over the scale.
+    #[test]
+    fn mexican_hat_matches_std_exp() {
+        let mut worst: Real = 0.0;
+        for k in 0..=10_000 {
+            let q2 = k as Real / 10_000.0;
+            let exact = (1.0 - q2) * (-0.5 * q2).exp();
+            let err = (mexican_hat(q2) - exact).abs();
+            worst = worst.max(err);
+            assert!(
+                err <= 4.0 * Real::EPSILON,
+                "q2 = {q2}: {} vs {exact}",
+                mexican_hat(q2)
+            );
+        }
+        eprintln!("largest |psi - psi_std| over [0, 1]: {worst:.3e}");
+    }
 }
