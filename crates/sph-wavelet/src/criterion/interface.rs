@@ -54,13 +54,14 @@ impl ParticleMap for InterfaceMap<'_> {
     #[inline(always)]
     fn at(&self, i: usize) -> Real {
         let (nb, material) = (self.nb, self.material);
+        let (xi, mi) = (nb.x[i], material[i]);
         let mut psi_sum = LaneSum::default();
         let mut other = LaneSum::default();
         for chunk in nb.lists.of(i).chunks(LANES) {
-            let psi = psi_lanes(nb, nb.x[i], chunk, self.inv_s2);
+            let psi = psi_lanes(nb, xi, chunk, self.inv_s2);
             let mut c = [0.0; LANES];
             for (l, &j) in chunk.iter().enumerate() {
-                c[l] = keep(material[j as usize] != material[i], psi[l]);
+                c[l] = keep(material[j as usize] != mi, psi[l]);
             }
             psi_sum.add(&psi);
             other.add(&c);

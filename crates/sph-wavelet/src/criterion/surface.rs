@@ -96,10 +96,11 @@ impl ParticleMap for OffsetMap<'_> {
     fn at(&self, i: usize) -> bool {
         let nb = self.nb;
         let (xi, h) = (nb.x[i], nb.h(i));
+        let h2 = h * h;
         let mut moments = Moments::default();
-        moments.add(nb, xi, h * h, nb.lists.of(i), nb.x, self.volume);
+        moments.add(nb, xi, h2, nb.lists.of(i), nb.x, self.volume);
         if let Some((b, bl)) = nb.boundary {
-            moments.add(nb, xi, h * h, bl.of(i), &b.x, &b.volume);
+            moments.add(nb, xi, h2, bl.of(i), &b.x, &b.volume);
         }
         // The self term: volume V_i at zero offset.
         let first = moments.first.total() / (self.volume[i] + moments.volume.total());
