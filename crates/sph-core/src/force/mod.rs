@@ -205,8 +205,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                     active[l] = r[l] > 0.0;
                 }
             }
-            // Eq 14, and Monaghan's `-m_j Pi_ij`, both per unit of `gradW_ij`.
-            let mut t = [0.0; LANES];
+            // Eq 14, and Monaghan's `-m_j Pi_ij` as a fraction `num / den`, both per unit of
+            // `gradW_ij = x_ij dW/r`: `s = (t den + num) dW / (r den)`, one division per pair.
+            let (mut t, mut num, mut den) = ([0.0; LANES], [0.0; LANES], [1.0; LANES]);
             for l in 0..LANES {
                 let m_pair = if MULTI {
                     inv_mi
@@ -219,7 +220,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             }
             if alpha > 0.0 {
                 for l in 0..LANES {
-                    t[l] += viscosity::monaghan_coefficient(
+                    (num[l], den[l]) = viscosity::monaghan_fraction(
                         alpha,
                         c0,
                         0.25 * (hi + hj[l]),
@@ -232,7 +233,10 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             }
             let mut s = [0.0; LANES];
             for l in 0..LANES {
-                s[l] = keep(active[l], t[l] * (dw[l] / r[l]));
+                s[l] = keep(
+                    active[l],
+                    (t[l] * den[l] + num[l]) * dw[l] / (r[l] * den[l]),
+                );
             }
             sp.add_scaled(&xij, &s);
             if mu > 0.0 {
@@ -308,13 +312,14 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
                 let d2 = norm2(&xib, l);
                 let r = d2.sqrt();
                 let active = r > 0.0;
-                let mut t = pressure::coefficient(psi[l], pi_wall, pb[l]);
-                if alpha > 0.0 {
+                let t = pressure::coefficient(psi[l], pi_wall, pb[l]);
+                let (num, den) = if alpha > 0.0 {
                     let vx = vi.x * xib[0][l] + vi.y * xib[1][l] + vi.z * xib[2][l];
-                    t +=
-                        viscosity::monaghan_coefficient(alpha, c0, 0.5 * hi, psi[l], rho_i, vx, d2);
-                }
-                s[l] = keep(active, t * (ki.dw_dr(r) / r));
+                    viscosity::monaghan_fraction(alpha, c0, 0.5 * hi, psi[l], rho_i, vx, d2)
+                } else {
+                    (0.0, 1.0)
+                };
+                s[l] = keep(active, (t * den + num) * ki.dw_dr(r) / (r * den));
             }
             sp.add_scaled(&xib, &s);
         }

@@ -15,9 +15,14 @@ pub(super) fn laplacian_coefficient(volume: Real, lap: Real) -> Real {
 /// Artificial viscosity of Monaghan 1992 (Annu. Rev. Astron. Astrophys. 30, eq 4.1) with only
 /// the linear term, as the coefficient of `gradW_ij`: `-m_j Pi_ij`, `Pi_ij = -alpha c0 mu_ij /
 /// rho_ij`, `mu_ij = h v_ij.x_ij / (r^2 + 0.01 h^2)` for approaching pairs (`v_ij.x_ij < 0`),
-/// else 0. Takes `vx = v_ij . x_ij` and `r2 = r^2`.
+/// else 0; takes `vx = v_ij . x_ij` and `r2 = r^2`.
+///
+/// Returned as a fraction `(numerator, denominator)` with `denominator = (r^2 + 0.01 h^2)
+/// rho_ij > 0`, so that the force pass adds it to the pressure coefficient and divides once
+/// per pair, together with the `1/r` of `gradW_ij` (divisions, not arithmetic, bound the
+/// pair loop).
 #[inline(always)]
-pub(super) fn monaghan_coefficient(
+pub(super) fn monaghan_fraction(
     alpha: Real,
     c0: Real,
     h: Real,
@@ -25,9 +30,11 @@ pub(super) fn monaghan_coefficient(
     rho_ij: Real,
     vx: Real,
     r2: Real,
-) -> Real {
-    let mu_ij = h * vx / (r2 + 0.01 * h * h);
-    let pi_ij = -alpha * c0 * mu_ij / rho_ij;
+) -> (Real, Real) {
+    let num = alpha * c0 * h * m_j * vx;
     // A select, not a branch, so that the force pass's lane loops vectorise.
-    if vx < 0.0 { -m_j * pi_ij } else { 0.0 }
+    (
+        if vx < 0.0 { num } else { 0.0 },
+        (r2 + 0.01 * h * h) * rho_ij,
+    )
 }

@@ -25,27 +25,26 @@ impl Kernel for CubicSpline {
         self.h
     }
 
-    // Both pieces are evaluated and one is selected (no branch), so that pair loops taken
-    // several pairs at a time (`crate::lanes`) vectorise; the selected value is the same.
+    // The B-spline as a sum of truncated powers, `W = k (2 a^3 - 8 b^3)` with
+    // `a = max(1 - q, 0)`, `b = max(1/2 - q, 0)` (for `q <= 1/2` it expands to the inner
+    // piece `k (6q^3 - 6q^2 + 1)`): no branch and no select, only `max`, so a pair loop
+    // neither mispredicts on the two pieces (the inner one holds about a fifth of the
+    // neighbours, in no pattern) nor needs a mask to vectorise.
     #[inline]
     fn w(&self, r: Real) -> Real {
         let q = r * self.inv_h;
-        let d = 1.0 - q;
-        let inner = self.k * (6.0 * q * q * (q - 1.0) + 1.0);
-        let outer = 2.0 * self.k * d * d * d;
-        let w = if q <= 0.5 { inner } else { outer };
-        if q < 1.0 { w } else { 0.0 }
+        let a = (1.0 - q).max(0.0);
+        let b = (0.5 - q).max(0.0);
+        self.k * (2.0 * a * a * a - 8.0 * b * b * b)
     }
 
+    /// `dW/dr = (k/h) (-6 a^2 + 24 b^2)`, the derivative of [`CubicSpline::w`]'s form.
     #[inline]
     fn dw_dr(&self, r: Real) -> Real {
         let q = r * self.inv_h;
-        let kh = self.k * self.inv_h;
-        let d = 1.0 - q;
-        let inner = kh * q * (18.0 * q - 12.0);
-        let outer = -6.0 * kh * d * d;
-        let dw = if q <= 0.5 { inner } else { outer };
-        if q < 1.0 { dw } else { 0.0 }
+        let a = (1.0 - q).max(0.0);
+        let b = (0.5 - q).max(0.0);
+        self.k * self.inv_h * (24.0 * b * b - 6.0 * a * a)
     }
 
     #[inline]
