@@ -111,12 +111,16 @@ fn density_rate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
             } else {
                 0.5 * (dwi + kj.dw_dr(r))
             };
-            // gradW_ij = x_ij dW/r; x_ji . gradW_ij = -r dW.
-            let vol = mass[j] / rho[j];
-            div += vol * (vi - v[j]).dot(xij) * (dw / r);
+            // gradW_ij = x_ij dW/r; x_ji . gradW_ij = -r dW. Both terms over the one
+            // reciprocal `1 / (r (r^2 + eps) rho_j)` (divisions bound the pair loop):
+            // `V_j dW/r = m_j dW (r^2 + eps) inv`, `V_j (-r dW) / (r^2 + eps) = -m_j r^2 dW inv`.
+            let de = d2 + eps;
+            let inv = 1.0 / (r * de * rho[j]);
+            let m_dw = mass[j] * dw * inv;
+            div += (vi - v[j]).dot(xij) * (m_dw * de);
             if dcoef > 0.0 {
                 let drho = rho[j] - rho_i - hydro.dot(xij);
-                diff += vol * drho * (-r * dw) / (d2 + eps);
+                diff += drho * (-d2 * m_dw);
             }
         }
         for &b in a.bnb.of(i) {
