@@ -7,12 +7,13 @@ use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::NeighborLists;
 use crate::kernel::{Kernel, pair_pass};
+use crate::lanes::{LANES, put3};
 use crate::math::Real;
 use crate::math::Vec3;
 use crate::multifluid::{MaterialTable, Summation};
 use crate::params::SimParams;
 use crate::particles::{Layer, Particles};
-use crate::simd::{ParticleMap, par_map};
+use crate::simd::{Lanes4, ParticleMap, Simd, par_map};
 use rayon::prelude::*;
 
 /// Computes `density` and `pressure` of every particle; `theta` is scratch for the rest
@@ -92,34 +93,61 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
     type Out = Real;
 
     #[inline(always)]
-    fn at(&self, i: usize) -> Real {
+    fn at<S: Simd>(&self, s: S, i: usize) -> Real {
         let (k, x, layer, domain) = (self.k, self.x, self.layer, self.domain);
         let mass = self.s.weight;
         let ki = &k[layer[i].index()];
         let xi = x[i];
-        let mut sum = mass[i] * ki.w_zero();
-        for &j in self.nb.of(i) {
-            let j = j as usize;
-            let d2 = domain.separation_as::<PERIODIC>(xi, x[j]).length_squared();
-            let r = d2.sqrt();
-            let wi = ki.w(r);
-            // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`.
-            let wj = if SINGLE { wi } else { k[layer[j].index()].w(r) };
-            // One layer: `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
-            sum += if SINGLE {
-                mass[j] * wi
+        // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
+        // (or volume), so it adds exactly 0.
+        let mut sum = s.splat(0.0);
+        for chunk in self.nb.of(i).chunks(LANES) {
+            let mut xij = [[0.0; LANES]; 3];
+            let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
+            for (l, &j) in chunk.iter().enumerate() {
+                let j = j as usize;
+                put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
+                mj[l] = mass[j];
+                small[l] = if !SINGLE && layer[j] == Layer::Small {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
+            let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
+            let r = (dx * dx + dy * dy + dz * dz).sqrt();
+            let wi = ki.w_lanes(s, r);
+            // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`, and
+            // `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
+            let w = if SINGLE {
+                wi
             } else {
-                mass[j] * 0.5 * (wi + wj)
+                let half = s.splat(0.5);
+                let wj =
+                    S::V::lt_select(half, s.load(small), k[1].w_lanes(s, r), k[0].w_lanes(s, r));
+                half * (wi + wj)
             };
+            sum = sum + s.load(mj) * w;
         }
-        let mut wall = 0.0;
-        for &b in self.bnb.of(i) {
-            let b = b as usize;
-            let d2 = domain
-                .separation_as::<PERIODIC>(xi, self.boundary.x[b])
-                .length_squared();
-            wall += self.boundary.volume[b] * ki.w(d2.sqrt());
+        let sum = mass[i] * ki.w_zero() + sum.total();
+        let mut wall = s.splat(0.0);
+        for chunk in self.bnb.of(i).chunks(LANES) {
+            let mut xib = [[0.0; LANES]; 3];
+            let mut vb = [0.0; LANES];
+            for (l, &b) in chunk.iter().enumerate() {
+                let b = b as usize;
+                put3(
+                    &mut xib,
+                    l,
+                    domain.separation_as::<PERIODIC>(xi, self.boundary.x[b]),
+                );
+                vb[l] = self.boundary.volume[b];
+            }
+            let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
+            let r = (dx * dx + dy * dy + dz * dz).sqrt();
+            wall = wall + s.load(vb) * ki.w_lanes(s, r);
         }
+        let wall = wall.total();
         // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.
         let m = if self.multi {
             self.material[i] as usize

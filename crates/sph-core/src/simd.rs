@@ -9,6 +9,15 @@
 //!
 //! The work must be the body of a parallel task (one call per rayon job), not a function that
 //! spawns jobs: the jobs' bodies are separate functions, compiled for the baseline.
+//!
+//! Loops the compiler does not vectorise on its own (pair sums into register accumulators:
+//! LLVM's superword vectoriser starts from stores) take four lanes explicitly: the work gets a
+//! [`Simd`] token, whose [`Simd::V`] is four `Real` lanes held in one AVX register where the CPU
+//! has AVX ([`Avx`]) and an array elsewhere ([`Portable`]). Every lane operation is the IEEE
+//! operation of the scalar code (no fused multiply-add), so both give the same bits.
+
+use crate::math::Real;
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A piece of work to compile for the widest vector instructions: [`Vectorised::run`] must be
 /// `#[inline(always)]`, so that its body, and the loops it inlines, are compiled inside the
@@ -16,8 +25,8 @@
 pub trait Vectorised {
     /// What the work returns.
     type Output;
-    /// Does the work.
-    fn run(self) -> Self::Output;
+    /// Does the work; `s` makes the lanes of this instruction set.
+    fn run<S: Simd>(self, s: S) -> Self::Output;
 }
 
 /// Runs `work` compiled for the widest instruction set available (see the module docs).
@@ -40,19 +49,214 @@ pub fn vectorised<W: Vectorised>(work: W) -> W::Output {
             return unsafe { avx2(work) };
         }
     }
-    work.run()
+    work.run(Portable)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
 fn avx512<W: Vectorised>(work: W) -> W::Output {
-    work.run()
+    // AVX-512 includes AVX (checked by the caller).
+    work.run(Avx(()))
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn avx2<W: Vectorised>(work: W) -> W::Output {
-    work.run()
+    // AVX2 includes AVX (checked by the caller).
+    work.run(Avx(()))
+}
+
+/// Makes four-lane values ([`Simd::V`]) of one instruction set; handed to [`Vectorised::run`].
+pub trait Simd: Copy + Send + Sync {
+    /// Four `Real` lanes.
+    type V: Lanes4;
+    /// Every lane `v`.
+    fn splat(self, v: Real) -> Self::V;
+    /// Lane `l` is `a[l]`.
+    fn load(self, a: [Real; 4]) -> Self::V;
+}
+
+/// Four `Real` lanes, each operation the scalar IEEE operation lane by lane.
+pub trait Lanes4:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Square root of each lane.
+    fn sqrt(self) -> Self;
+    /// `self.max(o)` lane by lane (as `Real::max` where neither is NaN).
+    fn max(self, o: Self) -> Self;
+    /// `if a < b { t } else { f }` lane by lane (a select, not a branch).
+    fn lt_select(a: Self, b: Self, t: Self, f: Self) -> Self;
+    /// The lanes.
+    fn to_array(self) -> [Real; 4];
+    /// `(l0 + l1) + (l2 + l3)`, the order of [`crate::lanes::LaneSum::total`].
+    #[inline(always)]
+    fn total(self) -> Real {
+        let a = self.to_array();
+        (a[0] + a[1]) + (a[2] + a[3])
+    }
+}
+
+/// The lanes as an array: any CPU.
+#[derive(Clone, Copy, Debug)]
+pub struct Portable;
+
+/// Four lanes in an array ([`Portable`]).
+#[derive(Clone, Copy, Debug)]
+pub struct P4([Real; 4]);
+
+impl Simd for Portable {
+    type V = P4;
+    #[inline(always)]
+    fn splat(self, v: Real) -> P4 {
+        P4([v; 4])
+    }
+    #[inline(always)]
+    fn load(self, a: [Real; 4]) -> P4 {
+        P4(a)
+    }
+}
+
+/// A lane-by-lane binary operator of [`P4`].
+macro_rules! p4_binary {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for P4 {
+            type Output = P4;
+            #[inline(always)]
+            fn $f(self, o: P4) -> P4 {
+                let (a, b) = (self.0, o.0);
+                P4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+            }
+        }
+    };
+}
+p4_binary!(Add, add, +);
+p4_binary!(Sub, sub, -);
+p4_binary!(Mul, mul, *);
+p4_binary!(Div, div, /);
+
+impl Neg for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn neg(self) -> P4 {
+        let a = self.0;
+        P4([-a[0], -a[1], -a[2], -a[3]])
+    }
+}
+
+impl Lanes4 for P4 {
+    #[inline(always)]
+    fn sqrt(self) -> P4 {
+        let a = self.0;
+        P4([a[0].sqrt(), a[1].sqrt(), a[2].sqrt(), a[3].sqrt()])
+    }
+    #[inline(always)]
+    fn max(self, o: P4) -> P4 {
+        let (a, b) = (self.0, o.0);
+        P4([
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+            a[2].max(b[2]),
+            a[3].max(b[3]),
+        ])
+    }
+    #[inline(always)]
+    fn lt_select(a: P4, b: P4, t: P4, f: P4) -> P4 {
+        let lane = |l: usize| if a.0[l] < b.0[l] { t.0[l] } else { f.0[l] };
+        P4([lane(0), lane(1), lane(2), lane(3)])
+    }
+    #[inline(always)]
+    fn to_array(self) -> [Real; 4] {
+        self.0
+    }
+}
+
+/// The lanes in one AVX register. Only [`vectorised`] makes this token, after checking that
+/// the CPU has AVX, and an [`A4`] can only be made through it: every `A4` operation (an AVX
+/// instruction) runs on a CPU that has it.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct Avx(());
+
+/// Four lanes in an AVX register ([`Avx`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct A4(std::arch::x86_64::__m256d);
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx_lanes {
+    //! SAFETY (every `unsafe` block below): an [`A4`] or an [`Avx`] exists only on a CPU with
+    //! AVX (see [`Avx`]), and the intrinsics need nothing else.
+    use super::{A4, Avx, Lanes4, Real, Simd};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    impl Simd for Avx {
+        type V = A4;
+        #[inline(always)]
+        fn splat(self, v: Real) -> A4 {
+            A4(unsafe { _mm256_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn load(self, a: [Real; 4]) -> A4 {
+            A4(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        }
+    }
+
+    /// A binary operator of [`A4`] by its AVX instruction.
+    macro_rules! a4_binary {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for A4 {
+                type Output = A4;
+                #[inline(always)]
+                fn $f(self, o: A4) -> A4 {
+                    A4(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    a4_binary!(Add, add, _mm256_add_pd);
+    a4_binary!(Sub, sub, _mm256_sub_pd);
+    a4_binary!(Mul, mul, _mm256_mul_pd);
+    a4_binary!(Div, div, _mm256_div_pd);
+
+    impl Neg for A4 {
+        type Output = A4;
+        #[inline(always)]
+        fn neg(self) -> A4 {
+            // Flips the sign bit, as scalar negation.
+            A4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Lanes4 for A4 {
+        #[inline(always)]
+        fn sqrt(self) -> A4 {
+            A4(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: A4) -> A4 {
+            A4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn lt_select(a: A4, b: A4, t: A4, f: A4) -> A4 {
+            A4(unsafe {
+                let m = _mm256_cmp_pd::<_CMP_LT_OQ>(a.0, b.0);
+                _mm256_blendv_pd(f.0, t.0, m)
+            })
+        }
+        #[inline(always)]
+        fn to_array(self) -> [Real; 4] {
+            let mut out = [0.0; 4];
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+    }
 }
 
 /// A per-particle computation for [`par_map`]: [`ParticleMap::at`] must be
@@ -60,8 +264,8 @@ fn avx2<W: Vectorised>(work: W) -> W::Output {
 pub trait ParticleMap: Sync {
     /// The value computed for one particle.
     type Out: Send;
-    /// The value of particle `i`.
-    fn at(&self, i: usize) -> Self::Out;
+    /// The value of particle `i`; `s` makes lanes ([`Simd`]) for loops that take them.
+    fn at<S: Simd>(&self, s: S, i: usize) -> Self::Out;
 }
 
 /// Particles per parallel block of [`par_map`].
@@ -77,9 +281,9 @@ struct MapBlock<'a, M: ParticleMap> {
 impl<M: ParticleMap> Vectorised for MapBlock<'_, M> {
     type Output = ();
     #[inline(always)]
-    fn run(self) {
+    fn run<S: Simd>(self, s: S) {
         for (k, o) in self.out.iter_mut().enumerate() {
-            *o = self.map.at(self.start + k);
+            *o = self.map.at(s, self.start + k);
         }
     }
 }
@@ -101,14 +305,14 @@ pub fn par_map<M: ParticleMap>(map: &M, out: &mut [M::Out]) {
 
 #[cfg(test)]
 mod tests {
-    use super::{Vectorised, vectorised};
+    use super::{Lanes4, Portable, Simd, Vectorised, vectorised};
 
     struct Body<'a>(&'a [f64]);
 
     impl Vectorised for Body<'_> {
         type Output = Vec<f64>;
         #[inline(always)]
-        fn run(self) -> Vec<f64> {
+        fn run<S: Simd>(self, _: S) -> Vec<f64> {
             self.0
                 .iter()
                 .map(|&v| (v * v + 0.1).sqrt() / (v + 2.0))
@@ -120,6 +324,39 @@ mod tests {
     #[test]
     fn same_bits_as_scalar() {
         let x: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.37).sin() + 1.5).collect();
-        assert_eq!(vectorised(Body(&x)), Body(&x).run());
+        assert_eq!(vectorised(Body(&x)), Body(&x).run(Portable));
+    }
+
+    /// Every lane operation, on the running CPU's lanes, against the array lanes.
+    struct LaneOps<'a>(&'a [f64]);
+
+    impl Vectorised for LaneOps<'_> {
+        type Output = Vec<f64>;
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) -> Vec<f64> {
+            let mut out = Vec::new();
+            for c in self.0.chunks_exact(8) {
+                let a = s.load([c[0], c[1], c[2], c[3]]);
+                let b = s.load([c[4], c[5], c[6], c[7]]);
+                let v = (a * b + s.splat(0.5) - a / b).sqrt().max(-b);
+                let v = S::V::lt_select(a, b, v, -a);
+                out.extend(v.to_array());
+                out.push(v.total());
+            }
+            out
+        }
+    }
+
+    #[test]
+    fn lanes_give_the_bits_of_scalar_code() {
+        let x: Vec<f64> = (0..800)
+            .map(|i| (i as f64 * 0.731).sin() * 3.0 + 0.2)
+            .collect();
+        let wide = vectorised(LaneOps(&x));
+        let scalar = LaneOps(&x).run(Portable);
+        assert_eq!(wide.len(), scalar.len());
+        for (a, b) in wide.iter().zip(&scalar) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
     }
 }

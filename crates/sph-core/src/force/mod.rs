@@ -13,12 +13,12 @@ use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::NeighborLists;
 use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, LaneSum3, dot, keep, norm2, put3};
+use crate::lanes::{LANES, put3};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
 use crate::particles::{Layer, Particles};
-use crate::simd::{ParticleMap, par_map};
+use crate::simd::{Lanes4, ParticleMap, Simd, par_map};
 
 /// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
 ///
@@ -149,7 +149,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
     type Out = Vec3;
 
     #[inline(always)]
-    fn at(&self, i: usize) -> Vec3 {
+    fn at<S: Simd>(&self, s: S, i: usize) -> Vec3 {
         let (k, x, v, mass, rho) = (self.k, self.x, self.v, self.mass, self.rho);
         let (alpha, c0, mu, paper) = (self.alpha, self.c0, self.mu, self.paper);
         let ki = &k[self.layer[i].index()];
@@ -167,8 +167,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         // Pair terms LANES at a time (`crate::lanes`): `sp` sums `x_ij s_ij` (pressure and
         // artificial viscosity both act along `gradW_ij = x_ij dW/r`), `sv` sums
         // `(v_j - v_i) c_ij` (eq 15). Each lane loop is straight-line code, so it vectorises.
-        let mut sp = LaneSum3::default();
-        let mut sv = LaneSum3::default();
+        let mut sp = [s.splat(0.0); 3];
+        let mut sv = [s.splat(0.0); 3];
         for chunk in self.nb.of(i).chunks(LANES) {
             let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
@@ -185,85 +185,72 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                         .pair_viscosity(self.material[i], self.material[j]);
                 }
             }
-            let (mut r, mut d2, mut dw) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-            let (mut hj, mut active) = ([hi; LANES], [false; LANES]);
-            for l in 0..LANES {
-                d2[l] = norm2(&xij, l);
-                r[l] = d2[l].sqrt();
-                let dwi = ki.dw_dr(r[l]);
-                if SINGLE {
-                    dw[l] = dwi;
-                    // The lists are exact (within the pair radius): only a padding lane
-                    // (zero separation) is out.
-                    active[l] = r[l] > 0.0;
-                } else {
-                    // Both layers' kernels, then the neighbour's: a select, not a branch.
-                    let (d0, d1) = (k[0].dw_dr(r[l]), k[1].dw_dr(r[l]));
-                    let (h0, h1) = (k[0].support(), k[1].support());
-                    hj[l] = if small[l] { h1 } else { h0 };
-                    dw[l] = 0.5 * (dwi + if small[l] { d1 } else { d0 });
-                    active[l] = r[l] > 0.0;
-                }
-            }
+            // The pair terms four lanes at a time in vector registers (`crate::simd`).
+            let zero = s.splat(0.0);
+            let half = s.splat(0.5);
+            let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
+            let d2 = dx * dx + dy * dy + dz * dz;
+            let r = d2.sqrt();
+            let dwi = ki.dw_dr_lanes(s, r);
+            // Both layers' kernels, then the neighbour's: a select, not a branch.
+            let small = s.load(small.map(|b| if b { 1.0 } else { 0.0 }));
+            let pick = |a: S::V, b: S::V| S::V::lt_select(half, small, b, a);
+            let (dw, hj) = if SINGLE {
+                (dwi, s.splat(hi))
+            } else {
+                let (d0, d1) = (k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r));
+                let (h0, h1) = (s.splat(k[0].support()), s.splat(k[1].support()));
+                (half * (dwi + pick(d0, d1)), pick(h0, h1))
+            };
+            let (mjv, rhojv) = (s.load(mj), s.load(rhoj));
             // Eq 14, and Monaghan's `-m_j Pi_ij` as a fraction `num / den`, both per unit of
             // `gradW_ij = x_ij dW/r`: `s = (t den + num) dW / (r den)`, one division per pair.
-            let (mut t, mut num, mut den) = ([0.0; LANES], [0.0; LANES], [1.0; LANES]);
-            for l in 0..LANES {
-                let m_pair = if MULTI {
-                    inv_mi
-                } else if paper {
-                    0.5 * (mi + mj[l])
-                } else {
-                    mj[l]
-                };
-                t[l] = pressure::coefficient(m_pair, pi, qj[l]);
-            }
-            if alpha > 0.0 {
-                for l in 0..LANES {
-                    (num[l], den[l]) = viscosity::monaghan_fraction(
-                        alpha,
-                        c0,
-                        0.25 * (hi + hj[l]),
-                        mj[l],
-                        0.5 * (rho_i + rhoj[l]),
-                        dot(&vij, &xij, l),
-                        d2[l],
-                    );
-                }
-            }
-            let mut s = [0.0; LANES];
-            for l in 0..LANES {
-                s[l] = keep(
-                    active[l],
-                    (t[l] * den[l] + num[l]) * dw[l] / (r[l] * den[l]),
-                );
-            }
-            sp.add_scaled(&xij, &s);
+            let m_pair = if MULTI {
+                s.splat(inv_mi)
+            } else if paper {
+                half * (s.splat(mi) + mjv)
+            } else {
+                mjv
+            };
+            let t = pressure::coefficient(m_pair, s.splat(pi), s.load(qj));
+            let (num, den) = if alpha > 0.0 {
+                let (vx, vy, vz) = (s.load(vij[0]), s.load(vij[1]), s.load(vij[2]));
+                viscosity::monaghan_fraction(
+                    s,
+                    alpha * c0,
+                    s.splat(0.25) * (s.splat(hi) + hj),
+                    mjv,
+                    half * (s.splat(rho_i) + rhojv),
+                    vx * dx + vy * dy + vz * dz,
+                    d2,
+                )
+            } else {
+                (zero, s.splat(1.0))
+            };
+            // Only a padding lane (zero separation) is out: the lists are exact.
+            let sc = S::V::lt_select(zero, r, (t * den + num) * dw / (r * den), zero);
+            sp = [sp[0] + dx * sc, sp[1] + dy * sc, sp[2] + dz * sc];
             if mu > 0.0 {
-                let mut c = [0.0; LANES];
-                for l in 0..LANES {
-                    let vol = if paper {
-                        0.5 * (mi / rho_i + mj[l] / rhoj[l])
-                    } else {
-                        mj[l] / rhoj[l]
-                    };
-                    let li = ki.lap(r[l]);
-                    let lap = if SINGLE {
-                        li
-                    } else {
-                        let (l0, l1) = (k[0].lap(r[l]), k[1].lap(r[l]));
-                        0.5 * (li + if small[l] { l1 } else { l0 })
-                    };
-                    // `v_j - v_i = -v_ij`.
-                    c[l] = keep(
-                        active[l],
-                        -viscosity::laplacian_coefficient(vol * visc[l], lap),
-                    );
-                }
-                sv.add_scaled(&vij, &c);
+                let vol = if paper {
+                    half * (s.splat(mi / rho_i) + mjv / rhojv)
+                } else {
+                    mjv / rhojv
+                };
+                let li = ki.lap_lanes(s, r);
+                let lap = if SINGLE {
+                    li
+                } else {
+                    half * (li + pick(k[0].lap_lanes(s, r), k[1].lap_lanes(s, r)))
+                };
+                // `v_j - v_i = -v_ij`.
+                let c = -viscosity::laplacian_coefficient(vol * s.load(visc), lap);
+                let c = S::V::lt_select(zero, r, c, zero);
+                let (vx, vy, vz) = (s.load(vij[0]), s.load(vij[1]), s.load(vij[2]));
+                sv = [sv[0] + vx * c, sv[1] + vy * c, sv[2] + vz * c];
             }
         }
-        self.g + sp.total() + self.wall_terms(i, ki, rho0_i) + sv.total() * (mu / rho_i)
+        let total = |a: [S::V; 3]| Vec3::new(a[0].total(), a[1].total(), a[2].total());
+        self.g + total(sp) + self.wall_terms(s, i, ki, rho0_i) + total(sv) * (mu / rho_i)
     }
 }
 
@@ -273,7 +260,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
     /// The wall terms of particle `i` (kernel `ki`, rest density `rho0_i`): pressure and
     /// artificial viscosity against walls at rest, LANES pairs at a time.
     #[inline(always)]
-    fn wall_terms(&self, i: usize, ki: &K, rho0_i: Real) -> Vec3 {
+    fn wall_terms<S: Simd>(&self, s: S, i: usize, ki: &K, rho0_i: Real) -> Vec3 {
         let (boundary, alpha, c0) = (self.boundary, self.alpha, self.c0);
         let (xi, vi, rho_i) = (self.x[i], self.v[i], self.rho[i]);
         let hi = ki.support();
@@ -284,7 +271,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         } else {
             self.q[i]
         };
-        let mut sp = LaneSum3::default();
+        let zero = s.splat(0.0);
+        let mut sp = [zero; 3];
         for chunk in self.bnb.of(i).chunks(LANES) {
             let mut xib = [[0.0; LANES]; 3];
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
@@ -307,23 +295,23 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
                     (false, _) => 0.0,
                 };
             }
-            let mut s = [0.0; LANES];
-            for l in 0..LANES {
-                let d2 = norm2(&xib, l);
-                let r = d2.sqrt();
-                let active = r > 0.0;
-                let t = pressure::coefficient(psi[l], pi_wall, pb[l]);
-                let (num, den) = if alpha > 0.0 {
-                    let vx = vi.x * xib[0][l] + vi.y * xib[1][l] + vi.z * xib[2][l];
-                    viscosity::monaghan_fraction(alpha, c0, 0.5 * hi, psi[l], rho_i, vx, d2)
-                } else {
-                    (0.0, 1.0)
-                };
-                s[l] = keep(active, (t * den + num) * ki.dw_dr(r) / (r * den));
-            }
-            sp.add_scaled(&xib, &s);
+            let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
+            let d2 = dx * dx + dy * dy + dz * dz;
+            let r = d2.sqrt();
+            let psi = s.load(psi);
+            let t = pressure::coefficient(psi, s.splat(pi_wall), s.load(pb));
+            let (num, den) = if alpha > 0.0 {
+                let vx = s.splat(vi.x) * dx + s.splat(vi.y) * dy + s.splat(vi.z) * dz;
+                let rho = s.splat(rho_i);
+                viscosity::monaghan_fraction(s, alpha * c0, s.splat(0.5 * hi), psi, rho, vx, d2)
+            } else {
+                (zero, s.splat(1.0))
+            };
+            let dw = ki.dw_dr_lanes(s, r);
+            let sc = S::V::lt_select(zero, r, (t * den + num) * dw / (r * den), zero);
+            sp = [sp[0] + dx * sc, sp[1] + dy * sc, sp[2] + dz * sc];
         }
-        sp.total()
+        Vec3::new(sp[0].total(), sp[1].total(), sp[2].total())
     }
 }
 

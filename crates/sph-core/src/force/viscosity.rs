@@ -2,13 +2,14 @@
 //! [`crate::lanes`]-wise).
 
 use crate::math::Real;
+use crate::simd::{Lanes4, Simd};
 
 /// The coefficient of `v_j - v_i` in one term of eq 15, `V lapW_ij`, with `V` the neighbour
 /// volume `m_j/rho_j` (momentum-conserving form) or the pair mean `(V_i+V_j)/2` (as printed),
 /// times the pair viscosity factor of a multi-fluid scene (1 otherwise). The sum, times `mu`,
 /// is a force density; divided by `rho_i` it is the acceleration (eq 3).
 #[inline(always)]
-pub(super) fn laplacian_coefficient(volume: Real, lap: Real) -> Real {
+pub(super) fn laplacian_coefficient<V: Lanes4>(volume: V, lap: V) -> V {
     volume * lap
 }
 
@@ -22,19 +23,20 @@ pub(super) fn laplacian_coefficient(volume: Real, lap: Real) -> Real {
 /// per pair, together with the `1/r` of `gradW_ij` (divisions, not arithmetic, bound the
 /// pair loop).
 #[inline(always)]
-pub(super) fn monaghan_fraction(
-    alpha: Real,
-    c0: Real,
-    h: Real,
-    m_j: Real,
-    rho_ij: Real,
-    vx: Real,
-    r2: Real,
-) -> (Real, Real) {
-    let num = alpha * c0 * h * m_j * vx;
-    // A select, not a branch, so that the force pass's lane loops vectorise.
+pub(super) fn monaghan_fraction<S: Simd>(
+    s: S,
+    alpha_c0: Real,
+    h: S::V,
+    m_j: S::V,
+    rho_ij: S::V,
+    vx: S::V,
+    r2: S::V,
+) -> (S::V, S::V) {
+    let num = s.splat(alpha_c0) * h * m_j * vx;
+    let zero = s.splat(0.0);
+    // A select, not a branch.
     (
-        if vx < 0.0 { num } else { 0.0 },
-        (r2 + 0.01 * h * h) * rho_ij,
+        S::V::lt_select(vx, zero, num, zero),
+        (r2 + s.splat(0.01) * h * h) * rho_ij,
     )
 }

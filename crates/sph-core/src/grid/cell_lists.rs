@@ -14,7 +14,7 @@ use super::NeighborGrid;
 use super::neighbor_lists::Block;
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
-use crate::simd::{Vectorised, vectorised};
+use crate::simd::{Simd, Vectorised, vectorised};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -291,7 +291,7 @@ struct BlockTask<'w, 'a, F, const PERIODIC: bool>(&'w Walk<'a, F>, &'w [u32]);
 impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for BlockTask<'_, '_, F, PERIODIC> {
     type Output = (Block, Block);
     #[inline(always)]
-    fn run(self) -> (Block, Block) {
+    fn run<S: Simd>(self, _: S) -> (Block, Block) {
         self.0.block::<PERIODIC>(self.1)
     }
 }
@@ -442,7 +442,7 @@ struct FilterTask<'w, 'a, F, const PERIODIC: bool>(&'w Filter<'a, F>, Range<usiz
 impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, '_, F, PERIODIC> {
     type Output = (Block, Block);
     #[inline(always)]
-    fn run(self) -> (Block, Block) {
+    fn run<S: Simd>(self, _: S) -> (Block, Block) {
         self.0.block::<PERIODIC>(self.1)
     }
 }

@@ -1,8 +1,9 @@
 //! Cubic B-spline kernel (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30), written for the
 //! support radius `h` as in SPlisHSPlasH's `CubicKernel`.
 
-use super::{Kernel, brookshaw_lap};
+use super::{Kernel, brookshaw_lap, brookshaw_lap_lanes};
 use crate::math::{PI, Real};
+use crate::simd::{Lanes4, Simd};
 
 /// `W = k (6q^3 - 6q^2 + 1)` for `q <= 1/2`, `2k (1-q)^3` for `q <= 1`, `k = 8/(pi h^3)`.
 #[derive(Clone, Copy, Debug)]
@@ -50,5 +51,27 @@ impl Kernel for CubicSpline {
     #[inline]
     fn lap(&self, r: Real) -> Real {
         brookshaw_lap(self.dw_dr(r), r, self.h)
+    }
+
+    // The lane forms: the same operations in the same order.
+    #[inline(always)]
+    fn w_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        let q = r * s.splat(self.inv_h);
+        let a = (s.splat(1.0) - q).max(s.splat(0.0));
+        let b = (s.splat(0.5) - q).max(s.splat(0.0));
+        s.splat(self.k) * (s.splat(2.0) * a * a * a - s.splat(8.0) * b * b * b)
+    }
+
+    #[inline(always)]
+    fn dw_dr_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        let q = r * s.splat(self.inv_h);
+        let a = (s.splat(1.0) - q).max(s.splat(0.0));
+        let b = (s.splat(0.5) - q).max(s.splat(0.0));
+        s.splat(self.k * self.inv_h) * (s.splat(24.0) * b * b - s.splat(6.0) * a * a)
+    }
+
+    #[inline(always)]
+    fn lap_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        brookshaw_lap_lanes(s, self.dw_dr_lanes(s, r), r, self.h)
     }
 }

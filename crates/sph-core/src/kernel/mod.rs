@@ -23,6 +23,7 @@ pub use mueller2003::Mueller2003;
 pub use wendland_c2::WendlandC2;
 
 use crate::math::{Real, Vec3};
+use crate::simd::{Lanes4, Simd};
 
 /// A radial smoothing kernel with support radius `h`, constants precomputed.
 pub trait Kernel: Copy + Send + Sync + 'static {
@@ -39,6 +40,34 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     /// `W(r)` at zero distance (the self-contribution to density).
     fn w_zero(&self) -> Real {
         self.w(0.0)
+    }
+    /// [`Kernel::w`] of four distances (the same bits, lane by lane; [`crate::simd`]).
+    #[inline(always)]
+    fn w_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        let r = r.to_array();
+        s.load([self.w(r[0]), self.w(r[1]), self.w(r[2]), self.w(r[3])])
+    }
+    /// [`Kernel::dw_dr`] of four distances (the same bits, lane by lane).
+    #[inline(always)]
+    fn dw_dr_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        let r = r.to_array();
+        s.load([
+            self.dw_dr(r[0]),
+            self.dw_dr(r[1]),
+            self.dw_dr(r[2]),
+            self.dw_dr(r[3]),
+        ])
+    }
+    /// [`Kernel::lap`] of four distances (the same bits, lane by lane).
+    #[inline(always)]
+    fn lap_lanes<S: Simd>(&self, s: S, r: S::V) -> S::V {
+        let r = r.to_array();
+        s.load([
+            self.lap(r[0]),
+            self.lap(r[1]),
+            self.lap(r[2]),
+            self.lap(r[3]),
+        ])
     }
     /// `grad W` at separation `x` with `r = |x| > 0`.
     #[inline]
@@ -72,6 +101,12 @@ pub(crate) use pair_pass;
 pub(crate) fn brookshaw_lap(dw_dr: Real, r: Real, h: Real) -> Real {
     // `0.01 h^2` regularises r -> 0, as in Morris et al.
     -2.0 * dw_dr * r / (r * r + 0.01 * h * h)
+}
+
+/// [`brookshaw_lap`] of four pairs (the same bits, lane by lane).
+#[inline(always)]
+pub(crate) fn brookshaw_lap_lanes<S: Simd>(s: S, dw_dr: S::V, r: S::V, h: Real) -> S::V {
+    s.splat(-2.0) * dw_dr * r / (r * r + s.splat(0.01 * h * h))
 }
 
 /// `sum_j W(|x_j|)` over a cubic lattice of `spacing` centred on a lattice point, itself

@@ -24,7 +24,7 @@
 
 use super::{Neighborhood, psi_lanes};
 use sph_core::lanes::{LANES, LaneSum, keep};
-use sph_core::simd::{ParticleMap, par_map};
+use sph_core::simd::{ParticleMap, Simd, par_map};
 use sph_core::{Layer, Real};
 
 /// Column of the material-interface indicator `chi` (dimensionless, in [0, 1)).
@@ -52,7 +52,7 @@ impl ParticleMap for InterfaceMap<'_> {
     type Out = Real;
 
     #[inline(always)]
-    fn at(&self, i: usize) -> Real {
+    fn at<S: Simd>(&self, _s: S, i: usize) -> Real {
         let (nb, material) = (self.nb, self.material);
         let (xi, mi) = (nb.x[i], material[i]);
         let mut psi_sum = LaneSum::default();

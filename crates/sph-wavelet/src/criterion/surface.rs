@@ -21,7 +21,7 @@
 use super::Neighborhood;
 use rayon::prelude::*;
 use sph_core::lanes::{LANES, LaneSum, LaneSum3, keep, norm2, put3};
-use sph_core::simd::{ParticleMap, par_map};
+use sph_core::simd::{ParticleMap, Simd, par_map};
 use sph_core::{Real, Vec3};
 
 /// How surface particles are found.
@@ -93,7 +93,7 @@ impl ParticleMap for OffsetMap<'_> {
     type Out = bool;
 
     #[inline(always)]
-    fn at(&self, i: usize) -> bool {
+    fn at<S: Simd>(&self, _s: S, i: usize) -> bool {
         let nb = self.nb;
         let (xi, h) = (nb.x[i], nb.h(i));
         let h2 = h * h;

@@ -31,7 +31,7 @@
 
 use super::{Neighborhood, psi_lanes};
 use sph_core::lanes::{LANES, LaneSum, LaneSum3, put3};
-use sph_core::simd::{ParticleMap, par_map};
+use sph_core::simd::{ParticleMap, Simd, par_map};
 use sph_core::{Real, Vec3};
 
 /// Which form of eqs 9-11 to evaluate.
@@ -133,7 +133,7 @@ impl ParticleMap for EnergyMap<'_> {
     type Out = Real;
 
     #[inline(always)]
-    fn at(&self, i: usize) -> Real {
+    fn at<S: Simd>(&self, _s: S, i: usize) -> Real {
         let (nb, v) = (self.nb, self.v);
         let s = nb.h(i);
         let inv_s2 = 1.0 / (s * s);
