@@ -89,6 +89,8 @@ pub trait Lanes4:
     fn sqrt(self) -> Self;
     /// `self.max(o)` lane by lane (as `Real::max` where neither is NaN).
     fn max(self, o: Self) -> Self;
+    /// `self.min(o)` lane by lane (as `Real::min` where neither is NaN).
+    fn min(self, o: Self) -> Self;
     /// `if a < b { t } else { f }` lane by lane (a select, not a branch).
     fn lt_select(a: Self, b: Self, t: Self, f: Self) -> Self;
     /// The lanes.
@@ -162,6 +164,16 @@ impl Lanes4 for P4 {
             a[1].max(b[1]),
             a[2].max(b[2]),
             a[3].max(b[3]),
+        ])
+    }
+    #[inline(always)]
+    fn min(self, o: P4) -> P4 {
+        let (a, b) = (self.0, o.0);
+        P4([
+            a[0].min(b[0]),
+            a[1].min(b[1]),
+            a[2].min(b[2]),
+            a[3].min(b[3]),
         ])
     }
     #[inline(always)]
@@ -242,6 +254,10 @@ mod avx_lanes {
         #[inline(always)]
         fn max(self, o: A4) -> A4 {
             A4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn min(self, o: A4) -> A4 {
+            A4(unsafe { _mm256_min_pd(self.0, o.0) })
         }
         #[inline(always)]
         fn lt_select(a: A4, b: A4, t: A4, f: A4) -> A4 {
@@ -338,7 +354,7 @@ mod tests {
             for c in self.0.chunks_exact(8) {
                 let a = s.load([c[0], c[1], c[2], c[3]]);
                 let b = s.load([c[4], c[5], c[6], c[7]]);
-                let v = (a * b + s.splat(0.5) - a / b).sqrt().max(-b);
+                let v = (a * b + s.splat(0.5) - a / b).sqrt().max(-b).min(a);
                 let v = S::V::lt_select(a, b, v, -a);
                 out.extend(v.to_array());
                 out.push(v.total());

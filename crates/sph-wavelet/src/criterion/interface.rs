@@ -23,8 +23,8 @@
 //! back at once). Refined band: within `h_S = h_L / cbrt(n)` of the interface on both sides.
 
 use super::{Neighborhood, psi_lanes};
-use sph_core::lanes::{LANES, LaneSum, keep};
-use sph_core::simd::{ParticleMap, Simd, par_map};
+use sph_core::lanes::LANES;
+use sph_core::simd::{Lanes4, ParticleMap, Simd, par_map};
 use sph_core::{Layer, Real};
 
 /// Column of the material-interface indicator `chi` (dimensionless, in [0, 1)).
@@ -52,19 +52,19 @@ impl ParticleMap for InterfaceMap<'_> {
     type Out = Real;
 
     #[inline(always)]
-    fn at<S: Simd>(&self, _s: S, i: usize) -> Real {
+    fn at<S: Simd>(&self, s: S, i: usize) -> Real {
         let (nb, material) = (self.nb, self.material);
         let (xi, mi) = (nb.x[i], material[i]);
-        let mut psi_sum = LaneSum::default();
-        let mut other = LaneSum::default();
+        let zero = s.splat(0.0);
+        let (mut psi_sum, mut other) = (zero, zero);
         for chunk in nb.lists.of(i).chunks(LANES) {
-            let psi = psi_lanes(nb, xi, chunk, self.inv_s2);
+            let psi = psi_lanes(s, nb, xi, chunk, self.inv_s2);
             let mut c = [0.0; LANES];
             for (l, &j) in chunk.iter().enumerate() {
-                c[l] = keep(material[j as usize] != mi, psi[l]);
+                c[l] = if material[j as usize] != mi { 1.0 } else { 0.0 };
             }
-            psi_sum.add(&psi);
-            other.add(&c);
+            psi_sum = psi_sum + psi;
+            other = other + S::V::lt_select(s.splat(0.5), s.load(c), psi, zero);
         }
         // The self term: psi(0) = 1, and the indicator of `i` against itself is 0. psi > 0
         // inside the scale, so psi_sum >= 1 and 0 <= chi < 1.

@@ -12,10 +12,11 @@ pub mod wavelet_energy;
 pub use distance_field::{DistanceField, distance_field};
 pub use interface::{INTERFACE_COLUMN, material_interface};
 pub use surface::{SurfaceDetector, detect_surface};
-pub use wavelet_energy::{WaveletForm, mexican_hat, wavelet_energy};
+pub use wavelet_energy::{WaveletForm, mexican_hat, mexican_hat_lanes, wavelet_energy};
 
 use sph_core::grid::{NeighborGrid, NeighborLists};
-use sph_core::lanes::{LANES, Lanes, keep};
+use sph_core::lanes::LANES;
+use sph_core::simd::{Lanes4, Simd};
 use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, Real, StepContext, Vec3};
 
 /// Column of the wavelet-transformed energy `e^` (eq 11).
@@ -88,21 +89,20 @@ pub fn build_lists(
 /// the energy and the material-interface criteria, are summed lane by lane
 /// ([`sph_core::lanes`]), so the loop vectorises.
 #[inline(always)]
-pub(crate) fn psi_lanes(nb: &Neighborhood<'_>, xi: Vec3, chunk: &[u32], inv_s2: Real) -> Lanes {
+pub(crate) fn psi_lanes<S: Simd>(
+    s: S,
+    nb: &Neighborhood<'_>,
+    xi: Vec3,
+    chunk: &[u32],
+    inv_s2: Real,
+) -> S::V {
     let mut q2 = [1.0; LANES];
     for (l, &j) in chunk.iter().enumerate() {
         q2[l] = nb.domain.separation(xi, nb.x[j as usize]).length_squared() * inv_s2;
     }
-    // Every lane evaluated, then masked, in two loops: with the select in the same loop the
-    // compiler moves the polynomial under a branch and leaves it scalar.
-    let mut psi = [0.0; LANES];
-    for l in 0..LANES {
-        psi[l] = mexican_hat(q2[l].min(1.0));
-    }
-    for l in 0..LANES {
-        psi[l] = keep(q2[l] < 1.0, psi[l]);
-    }
-    psi
+    let (q2, one) = (s.load(q2), s.splat(1.0));
+    // Every lane evaluated, then masked (a select, not a branch).
+    S::V::lt_select(q2, one, mexican_hat_lanes(s, q2.min(one)), s.splat(0.0))
 }
 
 /// Returns the step's neighbour lists, or freshly built ones if they are stale.

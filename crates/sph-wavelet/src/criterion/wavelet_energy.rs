@@ -30,8 +30,8 @@
 //! percentile thresholds of [`crate::refine::EnergyThreshold`] to avoid picking absolute values.
 
 use super::{Neighborhood, psi_lanes};
-use sph_core::lanes::{LANES, LaneSum, LaneSum3, put3};
-use sph_core::simd::{ParticleMap, Simd, par_map};
+use sph_core::lanes::{LANES, put3};
+use sph_core::simd::{Lanes4, ParticleMap, Portable, Simd, par_map};
 use sph_core::{Real, Vec3};
 
 /// Which form of eqs 9-11 to evaluate.
@@ -71,24 +71,34 @@ impl WaveletForm {
 /// vectorises over lanes, and it is evaluated in Estrin's scheme (pairs, then pairs of pairs
 /// in `x^2`, `x^4`, `x^8`), whose dependency chain is 4 multiply-adds deep where Horner's is 15:
 /// measured at 120k particles on one thread, the pass took 32.7 ms with Horner's scheme.
-#[inline(always)]
+///
+/// This is the scalar entry; the pair loops call [`mexican_hat_lanes`], the same arithmetic on
+/// four lanes.
 pub fn mexican_hat(q2: Real) -> Real {
+    mexican_hat_lanes(Portable, Portable.splat(q2)).to_array()[0]
+}
+
+/// [`mexican_hat`] of four `q^2` (`sph_core::simd`), the same operations lane by lane.
+#[inline(always)]
+pub fn mexican_hat_lanes<S: Simd>(s: S, q2: S::V) -> S::V {
+    // Plain loops, no closures: a closure's body may stay out of line, compiled for the
+    // baseline instead of inside the vectorised function.
     let c = &TAYLOR_EXP_NEG;
-    let x = 0.5 * q2;
+    let x = s.splat(0.5) * q2;
     let x2 = x * x;
     let x4 = x2 * x2;
     let x8 = x4 * x4;
-    let mut a = [0.0; 8];
+    let mut a = [x; 8];
     for k in 0..8 {
-        a[k] = c[2 * k] + c[2 * k + 1] * x;
+        a[k] = s.splat(c[2 * k]) + s.splat(c[2 * k + 1]) * x;
     }
-    let mut b = [0.0; 4];
+    let mut b = [x; 4];
     for k in 0..4 {
         b[k] = a[2 * k] + a[2 * k + 1] * x2;
     }
     let d0 = b[0] + b[1] * x4;
     let d1 = b[2] + b[3] * x4;
-    (1.0 - q2) * (d0 + d1 * x8)
+    (s.splat(1.0) - q2) * (d0 + d1 * x8)
 }
 
 /// `(-1)^k / k!` for `k = 0..16`: the Taylor coefficients of `exp(-x)`.
@@ -133,26 +143,29 @@ impl ParticleMap for EnergyMap<'_> {
     type Out = Real;
 
     #[inline(always)]
-    fn at<S: Simd>(&self, _s: S, i: usize) -> Real {
+    fn at<S: Simd>(&self, s: S, i: usize) -> Real {
         let (nb, v) = (self.nb, self.v);
-        let s = nb.h(i);
-        let inv_s2 = 1.0 / (s * s);
+        let scale = nb.h(i);
+        let inv_s2 = 1.0 / (scale * scale);
         let (xi, vi) = (nb.x[i], v[i]);
         // Relative form: u_j - u_i; paper form: u_j (minus zero, the same bits).
         let origin = if self.relative { vi } else { Vec3::ZERO };
-        let mut psi_sum = LaneSum::default();
-        let mut acc = LaneSum3::default();
+        let zero = s.splat(0.0);
+        let (mut psi_sum, mut acc) = (zero, [zero; 3]);
         for chunk in nb.lists.of(i).chunks(LANES) {
-            let psi = psi_lanes(nb, xi, chunk, inv_s2);
+            let psi = psi_lanes(s, nb, xi, chunk, inv_s2);
             let mut u = [[0.0; LANES]; 3];
             for (l, &j) in chunk.iter().enumerate() {
                 put3(&mut u, l, v[j as usize] - origin);
             }
-            psi_sum.add(&psi);
-            acc.add_scaled(&u, &psi);
+            psi_sum = psi_sum + psi;
+            for k in 0..3 {
+                acc[k] = acc[k] + s.load(u[k]) * psi;
+            }
         }
+        let acc = Vec3::new(acc[0].total(), acc[1].total(), acc[2].total());
         // The self term: psi(0) = 1 times u_i - origin.
-        let u_hat = (vi - origin + acc.total()) / (s.sqrt() * (1.0 + psi_sum.total()));
+        let u_hat = (vi - origin + acc) / (scale.sqrt() * (1.0 + psi_sum.total()));
         // Eq 9 above (psi_sum >= 1 by construction, module docs); eq 11:
         let m = if self.relative {
             self.m_large
