@@ -30,13 +30,23 @@ fn main() {
     bgrid.update(bx);
     let (lists, walls) = NeighborLists::build_with_static(&grid, x, |_| 0, &wide, &bgrid, bx);
     let mut best = Real::INFINITY;
-    let mut pairs = 0;
+    let (mut f, mut b) = Default::default();
     for _ in 0..calls {
         let t = Instant::now();
-        let (f, b) = NeighborLists::filter_with_static(&lists, &walls, &domain, x, |_| 0, &[h], bx);
+        NeighborLists::filter_with_static(
+            &lists,
+            &walls,
+            &domain,
+            x,
+            |_| 0,
+            &[h],
+            bx,
+            &mut f,
+            &mut b,
+        );
         best = best.min(t.elapsed().as_secs_f64() * 1e3);
-        pairs = f.pair_count() + b.pair_count();
     }
+    let pairs = f.pair_count() + b.pair_count();
     println!(
         "filter: {} fluid particles, {} candidates, {pairs} pairs, fastest of {calls}: {best:.3} ms",
         x.len(),

@@ -553,7 +553,7 @@ impl Simulation {
             }
         }
         if let Some(v) = &self.verlet {
-            (self.neighbors, self.boundary_neighbors) = NeighborLists::filter_with_static(
+            NeighborLists::filter_with_static(
                 &v.fluid,
                 &v.wall,
                 &self.params.domain,
@@ -561,6 +561,8 @@ impl Simulation {
                 class,
                 &support[radii],
                 &self.boundary.x,
+                &mut self.neighbors,
+                &mut self.boundary_neighbors,
             );
         }
         self.timings

@@ -450,17 +450,11 @@ impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, 
 /// The per-block fluid and static lists of `filter_with_static`, in block order: the pairs of
 /// `lists` and `static_lists` (superset lists, e.g. Verlet lists of a larger radius) that pass
 /// the radius test of `build_with_static` at the positions `x`, in their list order.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn filter_blocks<const PERIODIC: bool>(
-    lists: &super::NeighborLists,
-    static_lists: &super::NeighborLists,
-    domain: &Domain,
-    x: &[Vec3],
-    class: impl Fn(usize) -> usize + Sync,
-    radius: &[Real],
-    r2: &[Real],
-    single: bool,
-    static_x: &[Vec3],
+    (lists, static_lists, domain, x, class, radius, r2, single, static_x): FilterArgs<
+        '_,
+        impl Fn(usize) -> usize + Sync,
+    >,
 ) -> Vec<(Block, Block)> {
     let filter = Filter {
         lists,
@@ -482,3 +476,17 @@ pub(super) fn filter_blocks<const PERIODIC: bool>(
         })
         .collect()
 }
+
+/// The inputs of [`filter_blocks`]: superset and static superset lists, domain, positions,
+/// radius class, radii, squared pair radii, one class only, static positions.
+pub(super) type FilterArgs<'a, F> = (
+    &'a super::NeighborLists,
+    &'a super::NeighborLists,
+    &'a Domain,
+    &'a [Vec3],
+    F,
+    &'a [Real],
+    &'a [Real],
+    bool,
+    &'a [Vec3],
+);

@@ -261,7 +261,9 @@ impl NeighborLists {
 
     /// Exact lists from superset lists (Verlet lists built with a skin by
     /// [`NeighborLists::build_with_static`]): keeps, in their order, the pairs that pass the
-    /// radius tests of `build_with_static` with radii `radius` at positions `x`.
+    /// radius tests of `build_with_static` with radii `radius` at positions `x`, written into
+    /// `out` and `static_out`, whose buffers are reused (no allocation after the first call).
+    #[allow(clippy::too_many_arguments)]
     pub fn filter_with_static(
         lists: &Self,
         static_lists: &Self,
@@ -270,39 +272,31 @@ impl NeighborLists {
         class: impl Fn(usize) -> usize + Sync,
         radius: &[Real],
         static_x: &[Vec3],
-    ) -> (Self, Self) {
-        if domain.is_periodic() {
-            Self::filter_impl::<true>(lists, static_lists, domain, x, class, radius, static_x)
-        } else {
-            Self::filter_impl::<false>(lists, static_lists, domain, x, class, radius, static_x)
-        }
-    }
-
-    fn filter_impl<const PERIODIC: bool>(
-        lists: &Self,
-        static_lists: &Self,
-        domain: &Domain,
-        x: &[Vec3],
-        class: impl Fn(usize) -> usize + Sync,
-        radius: &[Real],
-        static_x: &[Vec3],
-    ) -> (Self, Self) {
+        out: &mut Self,
+        static_out: &mut Self,
+    ) {
         let n = x.len();
         debug_assert!(lists.len() == n && static_lists.len() == n);
         let (r2, single) = pair_radii2(radius);
-        let parts = super::cell_lists::filter_blocks::<PERIODIC>(
+        let args = (
             lists,
             static_lists,
             domain,
             x,
             class,
             radius,
-            &r2,
+            &r2[..],
             single,
             static_x,
         );
+        let parts = if domain.is_periodic() {
+            super::cell_lists::filter_blocks::<true>(args)
+        } else {
+            super::cell_lists::filter_blocks::<false>(args)
+        };
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
-        (Self::assemble(n, fluid), Self::assemble(n, stat))
+        out.assemble_from(n, fluid);
+        static_out.assemble_from(n, stat);
     }
 
     /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
@@ -359,17 +353,26 @@ impl NeighborLists {
 
     /// Concatenates per-block results in block order (thread-count independent).
     fn assemble(n: usize, blocks: Vec<Block>) -> Self {
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0u32);
+        let mut lists = Self::default();
+        lists.assemble_from(n, blocks);
+        lists
+    }
+
+    /// [`NeighborLists::assemble`] into the buffers of `self`.
+    fn assemble_from(&mut self, n: usize, blocks: Vec<Block>) {
+        self.offsets.clear();
+        self.offsets.reserve(n + 1);
+        self.offsets.push(0u32);
         let mut o = 0u32;
         for (counts, _) in &blocks {
             for &c in counts {
                 o += c;
-                offsets.push(o);
+                self.offsets.push(o);
             }
         }
-        let mut indices = vec![0u32; o as usize];
-        let mut rest: &mut [u32] = &mut indices;
+        self.indices.clear();
+        self.indices.resize(o as usize, 0);
+        let mut rest: &mut [u32] = &mut self.indices;
         let mut dst = Vec::with_capacity(blocks.len());
         for (_, idx) in &blocks {
             let (d, tail) = rest.split_at_mut(idx.len());
@@ -379,7 +382,6 @@ impl NeighborLists {
         dst.into_par_iter()
             .zip(blocks.par_iter())
             .for_each(|(d, (_, idx))| d.copy_from_slice(idx));
-        Self { offsets, indices }
     }
 
     /// Number of query points.
@@ -619,7 +621,8 @@ mod tests {
             .map(|&p| d.wrap(p + rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize() * 0.0099))
             .map(|p| p.clamp(d.min, d.max))
             .collect();
-        let (f, b) = NeighborLists::filter_with_static(&v, &vs, &d, &x, class, &radius, &s);
+        let (mut f, mut b) = Default::default();
+        NeighborLists::filter_with_static(&v, &vs, &d, &x, class, &radius, &s, &mut f, &mut b);
         let rf = |i: usize| radius[class(i)];
         let mut g2 = NeighborGrid::new(d, 0.08).unwrap();
         g2.update(&x);
