@@ -371,7 +371,13 @@ impl NeighborLists {
             }
         }
         self.indices.clear();
-        self.indices.resize(o as usize, 0);
+        let o = o as usize;
+        if self.indices.capacity() < o {
+            // A little headroom, not `Vec`'s doubling: the pair count drifts up by a few
+            // pairs from step to step, and doubling would hold twice the lists.
+            self.indices.reserve_exact(o + o / 64);
+        }
+        self.indices.resize(o, 0);
         let mut rest: &mut [u32] = &mut self.indices;
         let mut dst = Vec::with_capacity(blocks.len());
         for (_, idx) in &blocks {
