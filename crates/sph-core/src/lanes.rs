@@ -2,14 +2,19 @@
 //!
 //! A pair loop written one neighbour at a time is a chain of dependent additions into one
 //! accumulator, with a square root and divisions on the critical path: the CPU waits on
-//! latencies. The force pass's pair loops instead gather
-//! [`LANES`] neighbours into small arrays, evaluate the pair terms lane by lane in straight-line
-//! code the compiler turns into vector instructions, and add each lane into its own partial
-//! sum ([`LaneSum`], [`LaneSum3`]); the partial sums are added at the end in a fixed order.
-//! The order of every addition depends only on the neighbour list, so results stay bitwise
-//! identical for any thread count. A padding lane of the last chunk has zero separation and
-//! zero mass (or volume): every pair term weighs it by exactly 0. The lane loops run inside
-//! [`crate::simd::vectorised`], so they use the CPU's widest vector instructions.
+//! latencies. The lane loops instead gather [`LANES`] neighbours into small arrays and add
+//! each lane's pair term into its own partial sum ([`LaneSum`], [`LaneSum3`]); the partial
+//! sums are added at the end in a fixed order. The order of every addition depends only on
+//! the neighbour list, so results stay bitwise identical for any thread count. A padding lane
+//! of the last chunk has zero separation and zero mass (or volume): every pair term weighs it
+//! by exactly 0.
+//!
+//! LLVM leaves the array form mostly scalar (its superword vectoriser starts from stores;
+//! these sums live in registers), so the hot loops (forces, density, wavelet energy,
+//! material indicator) evaluate their terms on the explicit lanes of [`crate::simd::Lanes4`]
+//! instead, with the same operations and the same `(l0 + l1) + (l2 + l3)` total; the arrays
+//! here hold the gathered neighbour data, and [`LaneSum`] / [`LaneSum3`] remain for the
+//! loops not moved (the surface offset).
 
 // Lane loops index several arrays by the lane number (`crate::lanes`).
 #![allow(clippy::needless_range_loop)]
