@@ -150,31 +150,27 @@ impl Neg for P4 {
     }
 }
 
+impl P4 {
+    /// `f` lane by lane.
+    #[inline(always)]
+    fn zip(self, o: P4, f: impl Fn(Real, Real) -> Real) -> P4 {
+        let (a, b) = (self.0, o.0);
+        P4([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    }
+}
+
 impl Lanes4 for P4 {
     #[inline(always)]
     fn sqrt(self) -> P4 {
-        let a = self.0;
-        P4([a[0].sqrt(), a[1].sqrt(), a[2].sqrt(), a[3].sqrt()])
+        self.zip(self, |a, _| a.sqrt())
     }
     #[inline(always)]
     fn max(self, o: P4) -> P4 {
-        let (a, b) = (self.0, o.0);
-        P4([
-            a[0].max(b[0]),
-            a[1].max(b[1]),
-            a[2].max(b[2]),
-            a[3].max(b[3]),
-        ])
+        self.zip(o, Real::max)
     }
     #[inline(always)]
     fn min(self, o: P4) -> P4 {
-        let (a, b) = (self.0, o.0);
-        P4([
-            a[0].min(b[0]),
-            a[1].min(b[1]),
-            a[2].min(b[2]),
-            a[3].min(b[3]),
-        ])
+        self.zip(o, Real::min)
     }
     #[inline(always)]
     fn lt_select(a: P4, b: P4, t: P4, f: P4) -> P4 {
