@@ -95,7 +95,7 @@ pub trait Lanes4:
     fn lt_select(a: Self, b: Self, t: Self, f: Self) -> Self;
     /// The lanes.
     fn to_array(self) -> [Real; 4];
-    /// `(l0 + l1) + (l2 + l3)`, the order of [`crate::lanes::LaneSum::total`].
+    /// `(l0 + l1) + (l2 + l3)`: the partial sums of the lanes added in a fixed order.
     #[inline(always)]
     fn total(self) -> Real {
         let a = self.to_array();

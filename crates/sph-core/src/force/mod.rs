@@ -166,19 +166,24 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         let hi = ki.support();
         // Pair terms LANES at a time (`crate::lanes`): `sp` sums `x_ij s_ij` (pressure and
         // artificial viscosity both act along `gradW_ij = x_ij dW/r`), `sv` sums
-        // `(v_j - v_i) c_ij` (eq 15). Each lane loop is straight-line code, so it vectorises.
+        // `(v_j - v_i) c_ij` (eq 15), on the lanes of `crate::simd`.
         let mut sp = [s.splat(0.0); 3];
         let mut sv = [s.splat(0.0); 3];
         for chunk in self.nb.of(i).chunks(LANES) {
             let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
-            let (mut small, mut visc) = ([false; LANES], [1.0; LANES]);
+            // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
+            let (mut small, mut visc) = ([0.0; LANES], [1.0; LANES]);
             for (l, &j) in chunk.iter().enumerate() {
                 let j = j as usize;
                 put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
                 (mj[l], rhoj[l], qj[l]) = (mass[j], rho[j], self.q[j]);
-                small[l] = !SINGLE && self.layer[j] == Layer::Small;
+                small[l] = if !SINGLE && self.layer[j] == Layer::Small {
+                    1.0
+                } else {
+                    0.0
+                };
                 if MULTI && mu > 0.0 {
                     visc[l] = self
                         .table
@@ -193,7 +198,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let r = d2.sqrt();
             let dwi = ki.dw_dr_lanes(s, r);
             // Both layers' kernels, then the neighbour's: a select, not a branch.
-            let small = s.load(small.map(|b| if b { 1.0 } else { 0.0 }));
+            let small = s.load(small);
             let pick = |a: S::V, b: S::V| S::V::lt_select(half, small, b, a);
             let (dw, hj) = if SINGLE {
                 (dwi, s.splat(hi))

@@ -1,5 +1,5 @@
-//! Viscosity pair terms, as coefficients of a pair vector (the force pass sums them
-//! [`crate::lanes`]-wise).
+//! Viscosity pair terms, as coefficients of a pair vector, on four lanes (the force pass sums
+//! them on the lanes of [`crate::simd`]).
 
 use crate::math::Real;
 use crate::simd::{Lanes4, Simd};

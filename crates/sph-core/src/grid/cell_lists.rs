@@ -28,13 +28,13 @@ const BLOCK: usize = 512;
 /// The minimum image of [`Domain::separation`], per axis: `half` is `L / 2` along a periodic
 /// axis and infinite along the others.
 #[derive(Clone, Copy)]
-struct Image {
+pub(super) struct Image {
     half: [Real; 3],
     len: [Real; 3],
 }
 
 impl Image {
-    fn of(domain: &Domain) -> Self {
+    pub(super) fn of(domain: &Domain) -> Self {
         let l = domain.size();
         Self {
             half: [0, 1, 2].map(|k| {
@@ -368,17 +368,19 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         .collect()
 }
 
-/// What every block of [`filter_blocks`] reads.
-struct Filter<'a, F> {
-    lists: &'a super::NeighborLists,
-    static_lists: &'a super::NeighborLists,
-    x: &'a [Vec3],
-    class: F,
-    radius: &'a [Real],
-    r2: &'a [Real],
-    single: bool,
-    static_x: &'a [Vec3],
-    image: Image,
+/// What every block of [`filter_blocks`] reads: superset lists of the points and of the static
+/// points, positions, radius class, radii, squared pair radii ([`super::neighbor_lists`]'s
+/// `pair_radii2`), whether there is one class only, static positions and the minimum image.
+pub(super) struct Filter<'a, F> {
+    pub(super) lists: &'a super::NeighborLists,
+    pub(super) static_lists: &'a super::NeighborLists,
+    pub(super) x: &'a [Vec3],
+    pub(super) class: F,
+    pub(super) radius: &'a [Real],
+    pub(super) r2: &'a [Real],
+    pub(super) single: bool,
+    pub(super) static_x: &'a [Vec3],
+    pub(super) image: Image,
 }
 
 impl<F: Fn(usize) -> usize> Filter<'_, F> {
@@ -450,43 +452,15 @@ impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, 
 /// The per-block fluid and static lists of `filter_with_static`, in block order: the pairs of
 /// `lists` and `static_lists` (superset lists, e.g. Verlet lists of a larger radius) that pass
 /// the radius test of `build_with_static` at the positions `x`, in their list order.
-pub(super) fn filter_blocks<const PERIODIC: bool>(
-    (lists, static_lists, domain, x, class, radius, r2, single, static_x): FilterArgs<
-        '_,
-        impl Fn(usize) -> usize + Sync,
-    >,
+pub(super) fn filter_blocks<const PERIODIC: bool, F: Fn(usize) -> usize + Sync>(
+    filter: &Filter<'_, F>,
 ) -> Vec<(Block, Block)> {
-    let filter = Filter {
-        lists,
-        static_lists,
-        x,
-        class,
-        radius,
-        r2,
-        single,
-        static_x,
-        image: Image::of(domain),
-    };
-    let n = x.len();
+    let n = filter.x.len();
     (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|b| {
             let range = b * BLOCK..((b + 1) * BLOCK).min(n);
-            vectorised(FilterTask::<'_, '_, _, PERIODIC>(&filter, range))
+            vectorised(FilterTask::<'_, '_, _, PERIODIC>(filter, range))
         })
         .collect()
 }
-
-/// The inputs of [`filter_blocks`]: superset and static superset lists, domain, positions,
-/// radius class, radii, squared pair radii, one class only, static positions.
-pub(super) type FilterArgs<'a, F> = (
-    &'a super::NeighborLists,
-    &'a super::NeighborLists,
-    &'a Domain,
-    &'a [Vec3],
-    F,
-    &'a [Real],
-    &'a [Real],
-    bool,
-    &'a [Vec3],
-);

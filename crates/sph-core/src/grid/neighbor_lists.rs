@@ -1,6 +1,7 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
+use super::cell_lists::{Filter, Image, filter_blocks};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
@@ -278,21 +279,21 @@ impl NeighborLists {
         let n = x.len();
         debug_assert!(lists.len() == n && static_lists.len() == n);
         let (r2, single) = pair_radii2(radius);
-        let args = (
+        let filter = Filter {
             lists,
             static_lists,
-            domain,
             x,
             class,
             radius,
-            &r2[..],
+            r2: &r2,
             single,
             static_x,
-        );
+            image: Image::of(domain),
+        };
         let parts = if domain.is_periodic() {
-            super::cell_lists::filter_blocks::<true>(args)
+            filter_blocks::<true, _>(&filter)
         } else {
-            super::cell_lists::filter_blocks::<false>(args)
+            filter_blocks::<false, _>(&filter)
         };
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
         out.assemble_from(n, fluid);

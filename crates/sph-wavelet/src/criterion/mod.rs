@@ -86,8 +86,8 @@ pub fn build_lists(
 /// The Mexican hat `psi(|x_ij| / s)` of eq 10 for the neighbours `chunk` (at most [`LANES`]
 /// of them) of the particle at `xi`, one per lane: 0 outside the scale (`|x_ij| >= s`,
 /// `inv_s2 = 1 / s^2`) and in the padding lanes of a short chunk. The terms of eq 9, shared by
-/// the energy and the material-interface criteria, are summed lane by lane
-/// ([`sph_core::lanes`]), so the loop vectorises.
+/// the energy and the material-interface criteria, are summed on these lanes
+/// ([`sph_core::simd`]).
 #[inline(always)]
 pub(crate) fn psi_lanes<S: Simd>(
     s: S,

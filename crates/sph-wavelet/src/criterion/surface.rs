@@ -20,8 +20,8 @@
 
 use super::Neighborhood;
 use rayon::prelude::*;
-use sph_core::lanes::{LANES, LaneSum, LaneSum3, keep, norm2, put3};
-use sph_core::simd::{ParticleMap, Simd, par_map};
+use sph_core::lanes::{LANES, put3};
+use sph_core::simd::{Lanes4, ParticleMap, Simd, par_map};
 use sph_core::{Real, Vec3};
 
 /// How surface particles are found.
@@ -93,34 +93,47 @@ impl ParticleMap for OffsetMap<'_> {
     type Out = bool;
 
     #[inline(always)]
-    fn at<S: Simd>(&self, _s: S, i: usize) -> bool {
+    fn at<S: Simd>(&self, s: S, i: usize) -> bool {
         let nb = self.nb;
         let (xi, h) = (nb.x[i], nb.h(i));
         let h2 = h * h;
-        let mut moments = Moments::default();
-        moments.add(nb, xi, h2, nb.lists.of(i), nb.x, self.volume);
+        let mut moments = Moments::new(s);
+        moments.add(s, nb, xi, h2, nb.lists.of(i), nb.x, self.volume);
         if let Some((b, bl)) = nb.boundary {
-            moments.add(nb, xi, h2, bl.of(i), &b.x, &b.volume);
+            moments.add(s, nb, xi, h2, bl.of(i), &b.x, &b.volume);
         }
         // The self term: volume V_i at zero offset.
-        let first = moments.first.total() / (self.volume[i] + moments.volume.total());
+        let f = moments.first;
+        let first = Vec3::new(f[0].total(), f[1].total(), f[2].total());
+        let first = first / (self.volume[i] + moments.volume.total());
         first.length() > self.threshold * h
     }
 }
 
-/// `sum_j V_j` and `sum_j V_j (x_j - x_i)` over the neighbours within `h`, lane by lane.
-#[derive(Default)]
-struct Moments {
-    volume: LaneSum,
-    first: LaneSum3,
+/// `sum_j V_j` and `sum_j V_j (x_j - x_i)` over the neighbours within `h`, on lanes
+/// (`sph_core::simd`).
+struct Moments<V> {
+    volume: V,
+    first: [V; 3],
 }
 
-impl Moments {
+impl<V: Lanes4> Moments<V> {
+    #[inline(always)]
+    fn new<S: Simd<V = V>>(s: S) -> Self {
+        let zero = s.splat(0.0);
+        Self {
+            volume: zero,
+            first: [zero; 3],
+        }
+    }
+
     /// Adds the neighbours `ids` (into `x` and `vol`) of the particle at `xi` within
     /// `sqrt(h2)`.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn add(
+    fn add<S: Simd<V = V>>(
         &mut self,
+        s: S,
         nb: &Neighborhood<'_>,
         xi: Vec3,
         h2: Real,
@@ -135,12 +148,19 @@ impl Moments {
                 put3(&mut d, l, nb.domain.separation(x[j as usize], xi));
                 v[l] = vol[j as usize];
             }
-            let mut w = [0.0; LANES];
-            for l in 0..LANES {
-                w[l] = keep(norm2(&d, l) < h2, v[l]);
-            }
-            self.volume.add(&w);
-            self.first.add_scaled(&d, &w);
+            let (dx, dy, dz) = (s.load(d[0]), s.load(d[1]), s.load(d[2]));
+            let w = V::lt_select(
+                dx * dx + dy * dy + dz * dz,
+                s.splat(h2),
+                s.load(v),
+                s.splat(0.0),
+            );
+            self.volume = self.volume + w;
+            self.first = [
+                self.first[0] + dx * w,
+                self.first[1] + dy * w,
+                self.first[2] + dz * w,
+            ];
         }
     }
 }
