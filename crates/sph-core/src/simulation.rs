@@ -505,7 +505,7 @@ impl Simulation {
             self.rebuilds += 1;
         }
         // One walk over the stencil cells collects the fluid and the wall neighbours; the
-        // wall-to-fluid lists are their transpose (same radius test, same order as a walk).
+        // wall-to-fluid lists are their transpose (same radius test, fluid in index order).
         let layer = &self.particles.layer;
         let x = &self.particles.x;
         let support = self.layers.support;
@@ -532,10 +532,7 @@ impl Simulation {
             // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
             // pairs out of range (compact kernels: they add exactly zero).
             if adami {
-                self.wall_to_fluid =
-                    lists
-                        .1
-                        .transpose(self.boundary.len(), &self.grid, x, &self.boundary.x);
+                self.wall_to_fluid = lists.1.transpose(self.boundary.len());
             }
             if skin > 0.0 {
                 // The positions' buffer of the last lists is reused.

@@ -4,8 +4,9 @@
 //! The points of a cell share their stencil, so its candidates are gathered once, in visiting
 //! order, into structure-of-arrays buffers, and every point of the cell tests them [`LANES`] at
 //! a time: the distance test of a chunk is branch-free straight-line code the compiler turns
-//! into vector instructions, it yields a bit mask of the passing candidates, and only the set
-//! bits are written out, so the compaction costs per neighbour, not per candidate. The radius
+//! into vector instructions, it yields a flag per candidate, and a branch-free compaction
+//! writes the passing candidates out in order (a loop over the set bits mispredicted its exit
+//! once per chunk: the walk took 1.3-1.4 x as long, measured with `lists_micro`). The radius
 //! test, its floating-point operations and the visiting order are those of the per-point walk:
 //! the lists are the same, index for index. Each block runs through [`vectorised`] (AVX-512 or
 //! AVX2 where the CPU has them).
@@ -166,14 +167,25 @@ impl Candidates {
         if let Some(flag) = keep.get_mut(skip) {
             *flag = 0;
         }
-        for (c, flags) in keep.chunks_exact(LANES).enumerate() {
-            let mut bits = u64::from_le_bytes(flags.try_into().unwrap());
-            while bits != 0 {
-                let lane = (bits.trailing_zeros() / 8) as usize;
-                out.push(self.index[c * LANES + lane]);
-                bits &= bits - 1;
+        // Branch-free compaction, eight candidates at a time: the eight flags as one `u64`
+        // times `0x0101..01` hold in byte `k` the number of flags up to `k` (no carries:
+        // at most 8), so every candidate is written at `len + (flags before it)` (a rejected
+        // one is overwritten by the next) and the end advances by the eight flags' sum.
+        let base = out.len();
+        out.resize(base + self.len(), 0);
+        let dst = &mut out[base..];
+        let mut len = 0;
+        for (index, flags) in self.index.chunks_exact(LANES).zip(keep.chunks_exact(LANES)) {
+            let flags = u64::from_le_bytes(flags.try_into().unwrap());
+            let upto = flags.wrapping_mul(0x0101_0101_0101_0101);
+            let before = upto << 8;
+            let run = &mut dst[len..len + LANES];
+            for (k, &j) in index.iter().enumerate() {
+                run[((before >> (8 * k)) & 0xff) as usize] = j;
             }
+            len += (upto >> 56) as usize;
         }
+        out.truncate(base + len);
     }
 }
 

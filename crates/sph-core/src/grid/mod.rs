@@ -336,25 +336,6 @@ impl NeighborGrid {
         self.domain == other.domain && self.inv_cell == other.inv_cell && self.dims == other.dims
     }
 
-    /// A key that orders the points seen from a query in cell `query` as
-    /// [`NeighborGrid::for_each_candidate`] visits their cells: points in cell `cell` come
-    /// before points in any cell with a larger key. Ties (one cell) are in index order.
-    #[inline]
-    pub fn visit_key(&self, query: [u32; 3], cell: [u32; 3]) -> u64 {
-        let mut key = 0u64;
-        for k in (0..3).rev() {
-            let d = self.dims[k];
-            let p = if self.domain.periodic[k] {
-                // Position in the wrapped list c - reach ..= c + reach (first occurrence).
-                (cell[k] + d * self.reach + self.reach - query[k]) % d
-            } else {
-                cell[k]
-            };
-            key = (key << 21) | p as u64;
-        }
-        key
-    }
-
     /// The distinct coordinates within `reach` of cell `c` along axis `k`, in visiting order
     /// (`c - reach ..= c + reach`, wrapped along a periodic axis without repeats), each with
     /// its distance in cells from `c` (the nearer way round a periodic axis).

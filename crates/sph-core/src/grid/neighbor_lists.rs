@@ -301,18 +301,12 @@ impl NeighborLists {
     }
 
     /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
-    /// `b`, in the order in which [`NeighborLists::build`] with queries `targets` and the
-    /// points of `query_grid` would list them (the lists must come from a symmetric radius
-    /// test, as `build_with_static`'s static lists; then the result equals that `build`).
-    /// `query_x` are the positions the query grid was last updated with.
-    pub fn transpose(
-        &self,
-        n_targets: usize,
-        query_grid: &NeighborGrid,
-        query_x: &[Vec3],
-        target_x: &[Vec3],
-    ) -> Self {
-        // Counting sort by target: each list in ascending query index.
+    /// `b`, in ascending query index (a counting sort: one serial pass, so the order does not
+    /// depend on the thread count). From lists of a symmetric radius test, as
+    /// `build_with_static`'s static lists, these are the sets [`NeighborLists::build`] with
+    /// queries `targets` would list, in another order. (Sorting each list into that build's
+    /// cell-visiting order took as long as the cell walk of the rebuild; nothing needs it.)
+    pub fn transpose(&self, n_targets: usize) -> Self {
         let mut offsets = vec![0u32; n_targets + 1];
         for &b in &self.indices {
             offsets[b as usize + 1] += 1;
@@ -329,26 +323,6 @@ impl NeighborLists {
                 *c += 1;
             }
         }
-        // Then by the visiting order of the query cells seen from the target; within one
-        // cell the grid lists points in index order, which the counting sort kept.
-        let mut rest: &mut [u32] = &mut indices;
-        let mut segments = Vec::with_capacity(n_targets);
-        for b in 0..n_targets {
-            let (seg, tail) = rest.split_at_mut((offsets[b + 1] - offsets[b]) as usize);
-            segments.push(seg);
-            rest = tail;
-        }
-        segments.into_par_iter().enumerate().for_each(|(b, seg)| {
-            if seg.len() > 1 {
-                let qc = query_grid.cell_of(target_x[b]);
-                seg.sort_unstable_by_key(|&i| {
-                    (
-                        query_grid.visit_key(qc, query_grid.cell_of(query_x[i as usize])),
-                        i,
-                    )
-                });
-            }
-        });
         Self { offsets, indices }
     }
 
@@ -553,8 +527,8 @@ mod tests {
 
     use super::super::GridError;
 
-    /// `build_with_static` and `transpose` give exactly the lists (contents and order) of
-    /// separate `build` calls, with two radius classes, periodic or not, on a grid of cells
+    /// `build_with_static` gives exactly the lists (contents and order) of separate `build`
+    /// calls, and `transpose` the sets of the wall-side `build` in ascending index, with two radius classes, periodic or not, on a grid of cells
     /// `cell` wide for radii up to the larger radius; with `sorted`, the points are first put
     /// in grid order, so `build_with_static` takes the cell-by-cell walk of `cell_lists`.
     fn check_fused(domain: Domain, seed: u64, cell: Real, sorted: bool) {
@@ -580,8 +554,8 @@ mod tests {
         let f0 = NeighborLists::build(&grid, &x, rf, &x, rf, true);
         let b0 = NeighborLists::build(&sgrid, &x, rf, &s, |_| 0.0, false);
         let w0 = NeighborLists::build(&grid, &s, |_| 0.0, &x, rf, false);
-        let w = b.transpose(s.len(), &grid, &x, &s);
-        for (what, got, want) in [("fluid", &f, &f0), ("static", &b, &b0), ("wall", &w, &w0)] {
+        let w = b.transpose(s.len());
+        for (what, got, want) in [("fluid", &f, &f0), ("static", &b, &b0)] {
             assert_eq!(got.len(), want.len());
             for i in 0..got.len() {
                 assert_eq!(
@@ -590,6 +564,17 @@ mod tests {
                     "{what} list {i}, cell {cell}, sorted {sorted}"
                 );
             }
+        }
+        // The transpose: the same sets, in ascending query index.
+        assert_eq!(w.len(), w0.len());
+        for b in 0..w.len() {
+            let mut want = w0.of(b).to_vec();
+            want.sort();
+            assert_eq!(
+                w.of(b),
+                &want[..],
+                "wall list {b}, cell {cell}, sorted {sorted}"
+            );
         }
         assert!(w.pair_count() > 1000);
         // And the sets are the brute-force ones.

@@ -1,7 +1,8 @@
-//! The Verlet filter alone: `cargo run --release -p sph-benches --example filter_micro --
-//! [across] [calls]` builds the dam break's lists with the default skin after a few steps and
-//! prints the fastest of `calls` calls of `NeighborLists::filter_with_static` (ms), so that a
-//! change of the filter can be timed apart from the rest of the step.
+//! The neighbour-list build and the Verlet filter alone: `cargo run --release -p sph-benches
+//! --example lists_micro -- [across] [calls]` takes the dam break after a few steps, in grid
+//! order, and prints the fastest of `calls` calls of `NeighborLists::build_with_static` (the
+//! cell walk of a rebuild, at the default skin) and of `NeighborLists::filter_with_static`
+//! (ms), so that a change of either can be timed apart from the rest of the step.
 
 use sph_benches::dam_break;
 use sph_core::Real;
@@ -22,13 +23,32 @@ fn main() {
     let h = sim.layers().support[0];
     let wide = [h * (1.0 + sim.params().neighbor_skin)];
     let domain = sim.params().domain;
-    let x = &sim.particles().x;
     let bx = &sim.boundary().x;
     let mut grid = NeighborGrid::new(domain, wide[0]).expect("grid");
-    grid.update(x);
+    grid.update(&sim.particles().x);
+    // Grid order, as the step keeps the store: the cell walk of a rebuild.
+    let x: Vec<_> = grid
+        .order()
+        .iter()
+        .map(|&i| sim.particles().x[i as usize])
+        .collect();
+    grid.points_reordered();
+    let x = &x;
     let mut bgrid = grid.clone();
     bgrid.update(bx);
-    let (lists, walls) = NeighborLists::build_with_static(&grid, x, |_| 0, &wide, &bgrid, bx);
+    let mut best = Real::INFINITY;
+    let build = || NeighborLists::build_with_static(&grid, x, |_| 0, &wide, &bgrid, bx);
+    let (mut lists, mut walls) = build();
+    for _ in 0..calls {
+        let t = Instant::now();
+        (lists, walls) = build();
+        best = best.min(t.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "build: {} fluid particles, {} candidates kept, fastest of {calls}: {best:.3} ms",
+        x.len(),
+        lists.pair_count() + walls.pair_count()
+    );
     let mut best = Real::INFINITY;
     let (mut f, mut b) = Default::default();
     for _ in 0..calls {
