@@ -56,6 +56,7 @@ fn main() {
         NeighborLists::filter_with_static(
             &lists,
             &walls,
+            [&[], &[]],
             &domain,
             x,
             |_| 0,

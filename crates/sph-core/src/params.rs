@@ -181,10 +181,13 @@ pub struct SimParams {
     /// neighbour skin, at every list rebuild.
     pub resort_every: u32,
     /// Verlet skin of the neighbour lists, as a fraction of the smallest support present
-    /// (default 0.2; 0 builds the lists every step). Lists of radius `support + skin` are
+    /// (default 0.1; 0 builds the lists every step). Lists of radius `support + skin` are
     /// rebuilt when a particle has moved half the skin and filtered to the exact pairs every
     /// step: fewer candidates tested per step (dam break at 120k, 2 threads, in the collapse:
-    /// 90 -> 63 ms per step) for about 250 more bytes per particle.
+    /// 90 -> 63 ms per step in session 4) for about 170 more bytes per particle. 0.1 against
+    /// 0.2 (session 7, 120k, 2 threads): from rest 33.6-37.3 against 35.7-41.5 ms per step,
+    /// in the collapse 50.4 against 51.0 (twice the rebuilds, each filter a third cheaper),
+    /// 472 against 568 bytes per fluid particle.
     pub neighbor_skin: Real,
 }
 
@@ -254,7 +257,7 @@ impl SimParams {
             density_method: DensityMethod::default(),
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
-            neighbor_skin: 0.2,
+            neighbor_skin: 0.1,
         }
     }
 

@@ -482,8 +482,10 @@ impl Simulation {
     /// ([`SimParams::neighbor_skin`]: Verlet lists, as molecular dynamics codes keep them),
     /// lists of radius `support + skin` are built when some particle has moved half the skin
     /// since the last build, and every step filters them to the exact lists of radius
-    /// `support` (testing ~1.3-1.7 x the neighbours instead of the stencil's candidates), so
-    /// every pass sees the pairs it would see without a skin. The store is re-sorted at
+    /// `support`, so every pass sees the pairs it would see without a skin. The filter copies
+    /// the pairs closer than `support - skin` at the build (they cannot have left) and tests
+    /// the others: ~0.6 x the neighbours at a skin of 0.1 of the support instead of the
+    /// stencil's ~6 x. The store is re-sorted at
     /// rebuilds (when `resort_every > 0`). After a step that split, merged or removed
     /// particles, lists are built without a skin: the next event would discard them.
     fn neighbor_search(&mut self) {
@@ -520,32 +522,35 @@ impl Simulation {
         let adami =
             self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
         if rebuild {
-            let wide = support.map(|h| h + skin);
-            let lists = NeighborLists::build_with_static(
+            // With a skin: radius `support + skin`, the pairs sure to stay neighbours until
+            // the next rebuild first (`NeighborLists::build_verlet`).
+            let (fluid, wall, sure) = NeighborLists::build_verlet(
                 &self.grid,
                 x,
                 class,
-                &wide[radii.clone()],
+                &support[radii.clone()],
+                skin,
                 &self.boundary_grid,
                 &self.boundary.x,
             );
             // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
             // pairs out of range (compact kernels: they add exactly zero).
             if adami {
-                self.wall_to_fluid = lists.1.transpose(self.boundary.len());
+                self.wall_to_fluid = wall.transpose(self.boundary.len());
             }
             if skin > 0.0 {
                 // The positions' buffer of the last lists is reused.
                 let mut x0 = self.verlet.take().map_or_else(Vec::new, |v| v.x);
                 x0.clone_from(x);
                 self.verlet = Some(Verlet {
-                    fluid: lists.0,
-                    wall: lists.1,
+                    fluid,
+                    wall,
+                    sure,
                     x: x0,
                     skin,
                 });
             } else {
-                (self.neighbors, self.boundary_neighbors) = lists;
+                (self.neighbors, self.boundary_neighbors) = (fluid, wall);
                 self.verlet = None;
             }
         }
@@ -553,6 +558,7 @@ impl Simulation {
             NeighborLists::filter_with_static(
                 &v.fluid,
                 &v.wall,
+                [&v.sure[0], &v.sure[1]],
                 &self.params.domain,
                 x,
                 class,
@@ -842,11 +848,13 @@ fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sy
 /// Radius class of particle `i` from the layer column.
 type LayerClass = fn(&[Layer], usize) -> usize;
 
-/// Verlet lists: the fluid and wall lists of radius `support + skin` and the positions they
-/// were built at.
+/// Verlet lists: the fluid and wall lists of radius `support + skin`, ordered with the pairs
+/// that stay neighbours until the next rebuild first (`sure` of them per list, fluid and wall:
+/// [`NeighborLists::build_verlet`]), and the positions they were built at.
 struct Verlet {
     fluid: NeighborLists,
     wall: NeighborLists,
+    sure: [Vec<u32>; 2],
     x: Vec<Vec3>,
     skin: Real,
 }
@@ -855,6 +863,7 @@ impl Verlet {
     fn memory_bytes(&self) -> usize {
         self.fluid.memory_bytes()
             + self.wall.memory_bytes()
+            + self.sure.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<u32>()
             + self.x.capacity() * std::mem::size_of::<Vec3>()
     }
 }

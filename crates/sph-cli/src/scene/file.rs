@@ -168,7 +168,7 @@ pub struct FluidFile {
     pub kernel: Option<KernelName>,
     /// Support radius over spacing (default 2).
     pub support_factor: Option<f64>,
-    /// Verlet skin of the neighbour lists as a fraction of the support (default 0.2; 0 builds
+    /// Verlet skin of the neighbour lists as a fraction of the support (default 0.1; 0 builds
     /// the lists every step, for the least memory; [`sph_core::SimParams::neighbor_skin`]).
     pub neighbor_skin: Option<f64>,
     /// Rest density (kg/m^3, default 1000). Set per `[[material]]` in a scene with materials.

@@ -49,6 +49,15 @@ impl Image {
         }
     }
 
+    /// `|x_i - x_j|^2` as [`Domain::separation`] and `Vec3::length_squared` compute it.
+    #[inline(always)]
+    pub(super) fn d2<const PERIODIC: bool>(&self, xi: Vec3, xj: Vec3) -> Real {
+        let dx = self.wrap::<PERIODIC>(0, xi.x - xj.x);
+        let dy = self.wrap::<PERIODIC>(1, xi.y - xj.y);
+        let dz = self.wrap::<PERIODIC>(2, xi.z - xj.z);
+        dx * dx + dy * dy + dz * dz
+    }
+
     /// Component `k` of the separation, from `d = xi - xj` as [`Domain::separation`] does it.
     #[inline(always)]
     fn wrap<const PERIODIC: bool>(&self, k: usize, d: Real) -> Real {
@@ -75,6 +84,8 @@ struct Candidates {
     /// Squared pair radius `max(r_i, r_j)^2` of each candidate for the query class the
     /// buffer serves (filled for two-class lists only).
     r2: Vec<Real>,
+    /// The same for the sure radius ([`Sure`]), when there is one.
+    sr2: Vec<Real>,
 }
 
 impl Candidates {
@@ -85,6 +96,7 @@ impl Candidates {
         self.z.clear();
         self.index.clear();
         self.r2.clear();
+        self.sr2.clear();
     }
 
     #[inline(always)]
@@ -133,26 +145,33 @@ impl Candidates {
             if !self.r2.is_empty() {
                 self.r2.push(0.0);
             }
+            if !self.sr2.is_empty() {
+                self.sr2.push(0.0);
+            }
             self.push(u32::MAX, Vec3::splat(Real::INFINITY));
         }
     }
 
     /// Appends to `out` the candidates `j` with `|x_i - x_j|^2 < lim(k)` (`k` the position of
-    /// `j` in the buffers), except the one at position `skip`, in buffer order.
+    /// `j` in the buffers), except the one at position `skip`, in buffer order; with `SURE`,
+    /// those also within `slim(k)` (`slim <= lim`) first, each part in buffer order. Returns
+    /// the number of the first part (0 without `SURE`).
     ///
-    /// Two loops: the first writes a pass flag (0 or 1) per candidate into `keep` and is one
-    /// straight-line body over contiguous arrays, which vectorises; the second reads the
-    /// flags eight at a time as one `u64` and lists the candidates of its set bytes.
+    /// Two loops: the first writes a flag per candidate into `keep` (1 within `lim`, 2 also
+    /// within `slim`) and is one straight-line body over contiguous arrays, which vectorises;
+    /// the second compacts ([`compact`]), once per part.
     #[inline(always)]
-    fn select<const PERIODIC: bool>(
+    #[allow(clippy::too_many_arguments)]
+    fn select<const PERIODIC: bool, const SURE: bool>(
         &self,
         xi: Vec3,
         image: &Image,
         lim: impl Fn(usize) -> Real,
+        slim: impl Fn(usize) -> Real,
         skip: usize,
         keep: &mut Vec<u8>,
         out: &mut Vec<u32>,
-    ) {
+    ) -> usize {
         keep.clear();
         keep.resize(self.len(), 0);
         let coords = self.x.iter().zip(&self.y).zip(&self.z);
@@ -162,31 +181,60 @@ impl Candidates {
             let dz = image.wrap::<PERIODIC>(2, xi.z - z);
             // `Vec3::length_squared`'s order: (x x + y y) + z z.
             let d2 = dx * dx + dy * dy + dz * dz;
-            *flag = u8::from(d2 < lim(k));
+            *flag = u8::from(d2 < lim(k)) + if SURE { u8::from(d2 < slim(k)) } else { 0 };
         }
         if let Some(flag) = keep.get_mut(skip) {
             *flag = 0;
         }
-        // Branch-free compaction, eight candidates at a time: the eight flags as one `u64`
-        // times `0x0101..01` hold in byte `k` the number of flags up to `k` (no carries:
-        // at most 8), so every candidate is written at `len + (flags before it)` (a rejected
-        // one is overwritten by the next) and the end advances by the eight flags' sum.
         let base = out.len();
-        out.resize(base + self.len(), 0);
+        // Room for a last run of LANES past the end (see `compact`).
+        out.resize(base + self.len() + LANES, 0);
         let dst = &mut out[base..];
-        let mut len = 0;
-        for (index, flags) in self.index.chunks_exact(LANES).zip(keep.chunks_exact(LANES)) {
-            let flags = u64::from_le_bytes(flags.try_into().unwrap());
-            let upto = flags.wrapping_mul(0x0101_0101_0101_0101);
-            let before = upto << 8;
-            let run = &mut dst[len..len + LANES];
-            for (k, &j) in index.iter().enumerate() {
-                run[((before >> (8 * k)) & 0xff) as usize] = j;
-            }
-            len += (upto >> 56) as usize;
-        }
+        let sure = if SURE {
+            compact(&self.index, keep, |b| b >> 1, dst, 0)
+        } else {
+            0
+        };
+        let len = compact(&self.index, keep, |b| b & !(b >> 1), dst, sure);
         out.truncate(base + len);
+        sure
     }
+}
+
+/// Writes the candidates `index[k]` whose flag `part(keep[k])` has its low bit set to
+/// `dst[len..]` in order, and returns the new end. Branch-free, eight candidates at a time:
+/// the eight bits as the bytes of one `u64` times `0x0101..01` hold in byte `k` the number of
+/// bits up to `k` (no carries: at most 8), so every candidate is written at `len + (bits
+/// before it)` (a rejected one is overwritten by the next) and the end advances by their sum.
+/// `dst` must reach `LANES` past the last candidate written.
+#[inline(always)]
+fn compact(
+    index: &[u32],
+    keep: &[u8],
+    part: impl Fn(u64) -> u64,
+    dst: &mut [u32],
+    mut len: usize,
+) -> usize {
+    for (index, flags) in index.chunks_exact(LANES).zip(keep.chunks_exact(LANES)) {
+        let flags = part(u64::from_le_bytes(flags.try_into().unwrap())) & 0x0101_0101_0101_0101;
+        let upto = flags.wrapping_mul(0x0101_0101_0101_0101);
+        let before = upto << 8;
+        let run = &mut dst[len..len + LANES];
+        for (k, &j) in index.iter().enumerate() {
+            run[((before >> (8 * k)) & 0xff) as usize] = j;
+        }
+        len += (upto >> 56) as usize;
+    }
+    len
+}
+
+/// The sure radii of Verlet lists: pairs closer than these at a rebuild stay within the list
+/// radius until the next one ([`super::NeighborLists::build_verlet`]).
+pub(super) struct Sure<'a> {
+    /// The `nc x nc` table of squared sure pair radii.
+    pub(super) r2: &'a [Real],
+    /// Per class, the sure radius against static points.
+    pub(super) radius: &'a [Real],
 }
 
 /// What every block of [`build_blocks`] reads.
@@ -202,6 +250,8 @@ struct Walk<'a, F> {
     image: Image,
     /// Per query class, how far into the stencil its neighbours can lie.
     reach: [Reach; 2],
+    /// Verlet lists: sure pairs first.
+    sure: Option<Sure<'a>>,
 }
 
 /// The farthest rings of the stencil ([`super::Stencil::rings`]) where a neighbour of a query
@@ -218,6 +268,10 @@ struct Reach {
     some: u8,
 }
 
+/// Per-block lists of the walk: fluid, static, and the sure counts of each (empty without
+/// [`Sure`]).
+pub(super) type WalkBlock = (Block, Block, [Vec<u32>; 2]);
+
 impl<F: Fn(usize) -> usize> Walk<'_, F> {
     /// The fluid and static lists of the points of `cells` (consecutive in Morton order).
     ///
@@ -226,8 +280,13 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
     /// point farther away cannot pass the radius test). On a one-class grid (reach 1)
     /// every point is kept.
     #[inline(always)]
-    fn block<const PERIODIC: bool>(&self, cells: &[u32]) -> (Block, Block) {
+    fn block<const PERIODIC: bool, const SURE: bool>(&self, cells: &[u32]) -> WalkBlock {
         let (grid, x, class, r2) = (self.grid, self.x, &self.class, self.r2);
+        let (sr2, sradius): (&[Real], &[Real]) = match &self.sure {
+            Some(s) => (s.r2, s.radius),
+            None => (&[], &[]),
+        };
+        let mut sure = [Vec::new(), Vec::new()];
         let nc = self.radius.len();
         let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
         let mut counts = Vec::with_capacity(n.len());
@@ -262,6 +321,11 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                         let row = &r2[a * nc..(a + 1) * nc];
                         let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
                         f.r2.extend(lims);
+                        if SURE {
+                            let row = &sr2[a * nc..(a + 1) * nc];
+                            let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
+                            f.sr2.extend(lims);
+                        }
                     }
                     if ring <= reach.wall {
                         w.push_points(self.static_x, self.static_grid.cell_points(c));
@@ -279,38 +343,56 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                 let before = idx.len();
                 let image = &self.image;
                 let f = &fluid[ci];
-                if self.single {
+                let n_sure = if self.single {
                     let lim = r2[ci * nc];
-                    f.select::<PERIODIC>(xi, image, |_| lim, skip, keep, &mut idx);
+                    let slim = if SURE { sr2[ci * nc] } else { 0.0 };
+                    f.select::<PERIODIC, SURE>(xi, image, |_| lim, |_| slim, skip, keep, &mut idx)
                 } else {
-                    let lims = &f.r2;
-                    f.select::<PERIODIC>(xi, image, |k| lims[k], skip, keep, &mut idx);
-                }
+                    let (lims, slims) = (&f.r2, &f.sr2);
+                    let (lim, slim) = (|k| lims[k], |k| if SURE { slims[k] } else { 0.0 });
+                    f.select::<PERIODIC, SURE>(xi, image, lim, slim, skip, keep, &mut idx)
+                };
                 counts.push((idx.len() - before) as u32);
                 let before = sidx.len();
                 let w = &wall[ci];
-                w.select::<PERIODIC>(xi, image, |_| ri * ri, usize::MAX, keep, &mut sidx);
+                let (lim, slim) = (ri * ri, if SURE { sradius[ci].powi(2) } else { 0.0 });
+                let w_sure = w.select::<PERIODIC, SURE>(
+                    xi,
+                    image,
+                    |_| lim,
+                    |_| slim,
+                    usize::MAX,
+                    keep,
+                    &mut sidx,
+                );
                 scounts.push((sidx.len() - before) as u32);
+                if SURE {
+                    sure[0].push(n_sure as u32);
+                    sure[1].push(w_sure as u32);
+                }
             }
         }
-        ((counts, idx), (scounts, sidx))
+        ((counts, idx), (scounts, sidx), sure)
     }
 }
 
 /// One block of [`Walk::block`], as vectorised work.
-struct BlockTask<'w, 'a, F, const PERIODIC: bool>(&'w Walk<'a, F>, &'w [u32]);
+struct BlockTask<'w, 'a, F, const PERIODIC: bool, const SURE: bool>(&'w Walk<'a, F>, &'w [u32]);
 
-impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for BlockTask<'_, '_, F, PERIODIC> {
-    type Output = (Block, Block);
+impl<F: Fn(usize) -> usize, const PERIODIC: bool, const SURE: bool> Vectorised
+    for BlockTask<'_, '_, F, PERIODIC, SURE>
+{
+    type Output = WalkBlock;
     #[inline(always)]
-    fn run<S: Simd>(self, _: S) -> (Block, Block) {
-        self.0.block::<PERIODIC>(self.1)
+    fn run<S: Simd>(self, _: S) -> WalkBlock {
+        self.0.block::<PERIODIC, SURE>(self.1)
     }
 }
 
 /// The per-block fluid and static lists of `build_with_static` for a grid-ordered store
 /// (`grid.order_is_identity()`), in block order. `r2` is the `nc x nc` table of squared pair
-/// radii, `single` whether all classes have one radius.
+/// radii, `single` whether all classes have one radius; with `sure`, each list has its sure
+/// pairs first.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn build_blocks<const PERIODIC: bool>(
     grid: &NeighborGrid,
@@ -321,7 +403,8 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
     single: bool,
     static_grid: &NeighborGrid,
     static_x: &[Vec3],
-) -> Vec<(Block, Block)> {
+    sure: Option<Sure<'_>>,
+) -> Vec<WalkBlock> {
     debug_assert!(grid.order_is_identity());
     debug_assert!(radius.len() <= 2);
     let nc = radius.len();
@@ -354,6 +437,7 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         static_x,
         image: Image::of(grid.domain()),
         reach,
+        sure,
     };
     // Blocks of whole cells, cut after BLOCK points: cells in Morton order hold consecutive
     // point ranges, so the blocks in order list the points 0..n in order.
@@ -370,12 +454,15 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
     if *cuts.last().unwrap() != occupied.len() {
         cuts.push(occupied.len());
     }
+    let with_sure = walk.sure.is_some();
     cuts.par_windows(2)
         .map(|w| {
-            vectorised(BlockTask::<'_, '_, _, PERIODIC>(
-                &walk,
-                &occupied[w[0]..w[1]],
-            ))
+            let cells = &occupied[w[0]..w[1]];
+            if with_sure {
+                vectorised(BlockTask::<'_, '_, _, PERIODIC, true>(&walk, cells))
+            } else {
+                vectorised(BlockTask::<'_, '_, _, PERIODIC, false>(&walk, cells))
+            }
         })
         .collect()
 }
@@ -393,9 +480,12 @@ pub(super) struct Filter<'a, F> {
     pub(super) single: bool,
     pub(super) static_x: &'a [Vec3],
     pub(super) image: Image,
+    /// Per point, how many entries at the front of its fluid and static superset lists pass
+    /// the test for sure ([`super::NeighborLists::order_sure_first`]); empty: none.
+    pub(super) sure: [&'a [u32]; 2],
 }
 
-impl<F: Fn(usize) -> usize> Filter<'_, F> {
+impl<'a, F: Fn(usize) -> usize> Filter<'a, F> {
     /// The exact lists of the points `range`: each superset list gathered into the candidate
     /// buffers and put through the distance test of the cell walk, order kept.
     #[inline(always)]
@@ -405,21 +495,21 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
         let mut idx = Vec::with_capacity(range.len() * 32);
         let mut scounts = Vec::with_capacity(range.len());
         let mut sidx = Vec::with_capacity(range.len() * 8);
-        let image = &self.image;
-        let d2 = |xi: Vec3, xj: Vec3| {
-            let dx = image.wrap::<PERIODIC>(0, xi.x - xj.x);
-            let dy = image.wrap::<PERIODIC>(1, xi.y - xj.y);
-            let dz = image.wrap::<PERIODIC>(2, xi.z - xj.z);
-            dx * dx + dy * dy + dz * dz
+        let d2 = |xi: Vec3, xj: Vec3| self.image.d2::<PERIODIC>(xi, xj);
+        // The sure front of a list is kept as it is; only the rest is tested.
+        let split = |l: &'a [u32], k: usize, i: usize| {
+            l.split_at(self.sure[k].get(i).map_or(0, |&n| n as usize))
         };
         for i in range {
             let xi = x[i];
             let ci = class(i);
             let ri = self.radius[ci].max(0.0);
-            let before = idx.len();
-            let cand = self.lists.of(i);
-            idx.resize(before + cand.len(), 0);
-            let mut len = before;
+            let (sure, cand) = split(self.lists.of(i), 0, i);
+            idx.extend_from_slice(sure);
+            let before = idx.len() - sure.len();
+            let len0 = idx.len();
+            idx.resize(len0 + cand.len(), 0);
+            let mut len = len0;
             if self.single {
                 let lim = r2[ci * nc];
                 for &j in cand {
@@ -435,10 +525,12 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
             }
             idx.truncate(len);
             counts.push((len - before) as u32);
+            let (sure, cand) = split(self.static_lists.of(i), 1, i);
             let before = sidx.len();
-            let cand = self.static_lists.of(i);
-            sidx.resize(before + cand.len(), 0);
-            let mut len = before;
+            sidx.extend_from_slice(sure);
+            let len0 = sidx.len();
+            sidx.resize(len0 + cand.len(), 0);
+            let mut len = len0;
             for &b in cand {
                 sidx[len] = b;
                 len += usize::from(d2(xi, self.static_x[b as usize]) < ri * ri);

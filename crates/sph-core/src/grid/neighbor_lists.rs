@@ -1,7 +1,7 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
-use super::cell_lists::{Filter, Image, filter_blocks};
+use super::cell_lists::{Filter, Image, Sure, filter_blocks};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
@@ -167,11 +167,82 @@ impl NeighborLists {
         static_grid: &NeighborGrid,
         static_x: &[Vec3],
     ) -> (Self, Self) {
+        let (fluid, stat, _) =
+            Self::build_with_static_sure(grid, x, class, radius, static_grid, static_x, None);
+        (fluid, stat)
+    }
+
+    /// Verlet lists for [`NeighborLists::filter_with_static`]: the lists of
+    /// `build_with_static` at radii `radius + skin`, and, for a grid-ordered store
+    /// (`grid.order_is_identity()`; else, and without a skin, empty), the counts of sure pairs at the front of each
+    /// fluid and static list: the pairs that pass the radius test at `radius` for as long as no
+    /// point moves `skin / 2` or more from `x`, those closer than `max(r_i, r_j) - skin`
+    /// (static: `r_i - skin`; less a margin of 1e-9 for round-off), each part in walk order.
+    /// The filter keeps them without a test.
+    pub fn build_verlet(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        skin: Real,
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+    ) -> (Self, Self, [Vec<u32>; 2]) {
+        if skin <= 0.0 {
+            // Exact lists: nothing to filter.
+            return Self::build_with_static_sure(
+                grid,
+                x,
+                class,
+                radius,
+                static_grid,
+                static_x,
+                None,
+            );
+        }
+        let wide: Vec<Real> = radius.iter().map(|r| r + skin).collect();
+        let sure: Vec<Real> = radius
+            .iter()
+            .map(|r| ((r - skin) * (1.0 - 1e-9)).max(0.0))
+            .collect();
+        let (sure_r2, _) = pair_radii2(&sure);
+        let sure = Sure {
+            r2: &sure_r2,
+            radius: &sure,
+        };
+        Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, Some(sure))
+    }
+
+    fn build_with_static_sure(
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        class: impl Fn(usize) -> usize + Sync,
+        radius: &[Real],
+        static_grid: &NeighborGrid,
+        static_x: &[Vec3],
+        sure: Option<Sure<'_>>,
+    ) -> (Self, Self, [Vec<u32>; 2]) {
         assert!(grid.same_cells(static_grid), "grids with different cells");
         if grid.domain().periodic != [false; 3] {
-            Self::build_with_static_impl::<true>(grid, x, class, radius, static_grid, static_x)
+            Self::build_with_static_impl::<true>(
+                grid,
+                x,
+                class,
+                radius,
+                static_grid,
+                static_x,
+                sure,
+            )
         } else {
-            Self::build_with_static_impl::<false>(grid, x, class, radius, static_grid, static_x)
+            Self::build_with_static_impl::<false>(
+                grid,
+                x,
+                class,
+                radius,
+                static_grid,
+                static_x,
+                sure,
+            )
         }
     }
 
@@ -182,7 +253,8 @@ impl NeighborLists {
         radius: &[Real],
         static_grid: &NeighborGrid,
         static_x: &[Vec3],
-    ) -> (Self, Self) {
+        sure: Option<Sure<'_>>,
+    ) -> (Self, Self, [Vec<u32>; 2]) {
         let domain = *grid.domain();
         let n = x.len();
         let nc = radius.len();
@@ -199,9 +271,17 @@ impl NeighborLists {
                 single,
                 static_grid,
                 static_x,
+                sure,
             );
-            let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
-            return (Self::assemble(n, fluid), Self::assemble(n, stat));
+            let (mut fluid, mut stat) = (Vec::with_capacity(parts.len()), Vec::new());
+            let mut counts = [Vec::new(), Vec::new()];
+            for (f, st, [sf, ss]) in parts {
+                fluid.push(f);
+                stat.push(st);
+                counts[0].extend(sf);
+                counts[1].extend(ss);
+            }
+            return (Self::assemble(n, fluid), Self::assemble(n, stat), counts);
         }
         let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
@@ -257,17 +337,26 @@ impl NeighborLists {
             })
             .collect();
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
-        (Self::assemble(n, fluid), Self::assemble(n, stat))
+        // No sure pairs here: the filter tests every pair.
+        (
+            Self::assemble(n, fluid),
+            Self::assemble(n, stat),
+            Default::default(),
+        )
     }
 
     /// Exact lists from superset lists (Verlet lists built with a skin by
     /// [`NeighborLists::build_with_static`]): keeps, in their order, the pairs that pass the
     /// radius tests of `build_with_static` with radii `radius` at positions `x`, written into
     /// `out` and `static_out`, whose buffers are reused (no allocation after the first call).
+    /// `sure`: the counts of [`NeighborLists::build_verlet`] (lists so ordered, and no point
+    /// moved half the skin since), whose pairs are kept without a test; `[&[], &[]]` tests
+    /// every pair.
     #[allow(clippy::too_many_arguments)]
     pub fn filter_with_static(
         lists: &Self,
         static_lists: &Self,
+        sure: [&[u32]; 2],
         domain: &Domain,
         x: &[Vec3],
         class: impl Fn(usize) -> usize + Sync,
@@ -289,6 +378,7 @@ impl NeighborLists {
             single,
             static_x,
             image: Image::of(domain),
+            sure,
         };
         let parts = if domain.is_periodic() {
             filter_blocks::<true, _>(&filter)
@@ -608,13 +698,31 @@ mod tests {
         let mut sgrid = grid.clone();
         sgrid.update(&s);
         let (v, vs) = NeighborLists::build_with_static(&grid, &x0, class, &wide, &sgrid, &s);
+        // The same points in grid order: the cell walk's Verlet lists, sure pairs first.
+        let order: Vec<usize> = grid.order().iter().map(|&i| i as usize).collect();
+        let xs: Vec<Vec3> = order.iter().map(|&i| x0[i]).collect();
+        let cs = |k: usize| class(order[k]);
+        let mut gs = grid.clone();
+        gs.update(&xs);
+        let (vo, vso, sure) = NeighborLists::build_verlet(&gs, &xs, cs, &radius, skin, &sgrid, &s);
+        assert!(sure[0].iter().sum::<u32>() > 1000 && sure[1].iter().sum::<u32>() > 1000);
         let x: Vec<Vec3> = x0
             .iter()
             .map(|&p| d.wrap(p + rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize() * 0.0099))
             .map(|p| p.clamp(d.min, d.max))
             .collect();
         let (mut f, mut b) = Default::default();
-        NeighborLists::filter_with_static(&v, &vs, &d, &x, class, &radius, &s, &mut f, &mut b);
+        let none: [&[u32]; 2] = [&[], &[]];
+        NeighborLists::filter_with_static(
+            &v, &vs, none, &d, &x, class, &radius, &s, &mut f, &mut b,
+        );
+        // Sure pairs kept untested: the same sets.
+        let xm: Vec<Vec3> = order.iter().map(|&i| x[i]).collect();
+        let (mut fo, mut bo) = Default::default();
+        let counts = [&sure[0][..], &sure[1][..]];
+        NeighborLists::filter_with_static(
+            &vo, &vso, counts, &d, &xm, cs, &radius, &s, &mut fo, &mut bo,
+        );
         let rf = |i: usize| radius[class(i)];
         let mut g2 = NeighborGrid::new(d, 0.08).unwrap();
         g2.update(&x);
@@ -622,14 +730,30 @@ mod tests {
         sg2.update(&s);
         let f0 = NeighborLists::build(&g2, &x, rf, &x, rf, true);
         let b0 = NeighborLists::build(&sg2, &x, rf, &s, |_| 0.0, false);
+        let sorted = |l: &[u32], map: &dyn Fn(u32) -> u32| {
+            let mut v: Vec<u32> = l.iter().map(|&j| map(j)).collect();
+            v.sort();
+            v
+        };
+        let same = |j: u32| j;
+        let back = |j: u32| order[j as usize] as u32;
         for i in 0..x.len() {
-            let sorted = |l: &[u32]| {
-                let mut v = l.to_vec();
-                v.sort();
-                v
-            };
-            assert_eq!(sorted(f.of(i)), sorted(f0.of(i)), "fluid list {i}");
-            assert_eq!(sorted(b.of(i)), sorted(b0.of(i)), "static list {i}");
+            assert_eq!(
+                sorted(f.of(i), &same),
+                sorted(f0.of(i), &same),
+                "fluid list {i}"
+            );
+            assert_eq!(
+                sorted(b.of(i), &same),
+                sorted(b0.of(i), &same),
+                "static list {i}"
+            );
+        }
+        for (k, &i) in order.iter().enumerate() {
+            let want = sorted(f0.of(i), &same);
+            assert_eq!(sorted(fo.of(k), &back), want, "sure-first fluid list {i}");
+            let want = sorted(b0.of(i), &same);
+            assert_eq!(sorted(bo.of(k), &same), want, "sure-first static list {i}");
         }
     }
 
