@@ -71,6 +71,17 @@ fn still_tank_matches_hydrostatic_pressure() {
 /// -3.6 to -3.8 % in the bins within 0.05 H of it). FIXME: the largest spurious speed is
 /// 3.6 times the bound; asserted as measured (+10 %) until the two-scale gradient at the
 /// interface is consistent.
+///
+/// Diagnosis (session 7): on the initial lattices the zeroth-order gradient sum
+/// `E_i = sum_j V_j gradW_ij` is 0.03-0.06 / s_L in the rows next to the interface (< 0.001
+/// elsewhere), with the symmetrised kernel of eq 14; a kernel of the mean support gives
+/// 0.03-0.07, of the larger support 0.11-0.14. The pressure force carries `2 (p_i / rho_i) E_i`,
+/// about `g` at mid depth, so the interface rows move: the kinetic energy grows while gravity
+/// ramps in and peaks at t = 2.5-3 s (fastest particles at the interface, 4-5 % of sqrt(gH)),
+/// then decays slowly. Without side walls (x periodic) the growth is slower (2.4e-3 J against
+/// 1.65e-2 at t = 3 s) but the interface rows still reach 3.6 %. Lind et al.'s shifting
+/// (`D ~ |v| dt`) changes nothing at t = 1.5 s; a velocity-independent shift (Sun et al. 2017
+/// form) pushes the free surface out (no surface treatment). Not fixed.
 #[test]
 fn two_layer_tank_matches_hydrostatic_pressure() {
     let required_rms = 0.03;
