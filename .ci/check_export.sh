@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reads the files of `sph export` with independent readers (Python meshio for VTK, plyfile
 # for PLY) and compares them with the recording. Called by .ci/run after the Rust tests;
-# needs target/release/sph (cargo build --release).
+# needs the release sph in $CARGO_TARGET_DIR or target/ (cargo build --release).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv="${SPH_PY_VENV:-target/py-mcap}"
@@ -10,7 +10,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/pip" install --quiet --disable-pip-version-check \
     mcap mcap-protobuf-support meshio plyfile numpy
-sph=target/release/sph
+sph="${CARGO_TARGET_DIR:-target}/release/sph"
 [ -x "$sph" ] || cargo build --release -p sph-cli
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

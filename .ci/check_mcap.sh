@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reads a recording of `sph` with an independent reader (Python mcap + mcap-protobuf-support).
-# Called by .ci/run after the Rust tests; needs target/release/sph (cargo build --release).
+# Called by .ci/run after the Rust tests; needs the release sph in $CARGO_TARGET_DIR or target/ (cargo build --release).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv="${SPH_PY_VENV:-target/py-mcap}"
@@ -8,7 +8,7 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install --quiet --disable-pip-version-check mcap mcap-protobuf-support
-sph=target/release/sph
+sph="${CARGO_TARGET_DIR:-target}/release/sph"
 [ -x "$sph" ] || cargo build --release -p sph-cli
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

@@ -2,7 +2,7 @@
 //!
 //! The benchmark scene is the default dam break (`scenes/dam_break.toml`): a 0.4 × 0.4 × 0.6 m
 //! column at the left wall of an open 1.6 × 0.4 × 0.8 m tank, cubic spline with support
-//! 2 × spacing, `c0 = 10 sqrt(2 g H)`, artificial viscosity 0.02, Adami walls one support
+//! 2 × spacing, `c0 = 10 sqrt(2 g H)`, artificial viscosity 0.05, Adami walls one support
 //! thick. Only the spacing changes with the size: `across` particles over the 0.4 m column
 //! width.
 
@@ -29,7 +29,7 @@ pub fn dam_break_params(across: usize) -> SimParams {
     let mut p = SimParams::new(domain, s);
     p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 0.6 as Real).sqrt();
     p.fluid.viscosity = 0.0;
-    p.fluid.artificial_viscosity = 0.02;
+    p.fluid.artificial_viscosity = 0.05;
     p
 }
 
