@@ -1,8 +1,9 @@
 //! The neighbour-list build and the Verlet filter alone: `cargo run --release -p sph-benches
 //! --example lists_micro -- [across] [calls]` takes the dam break after a few steps, in grid
-//! order, and prints the fastest of `calls` calls of `NeighborLists::build_with_static` (the
-//! cell walk of a rebuild, at the default skin) and of `NeighborLists::filter_with_static`
-//! (ms), so that a change of either can be timed apart from the rest of the step.
+//! order, and prints the fastest of `calls` calls of `NeighborLists::build_verlet` (the cell
+//! walk of a rebuild, at the default skin, sure pairs first) and of
+//! `NeighborLists::filter_with_static` on its lists (ms), as the step makes them, so that a
+//! change of either can be timed apart from the rest of the step.
 
 use sph_benches::dam_break;
 use sph_core::Real;
@@ -21,10 +22,10 @@ fn main() {
         sim.step().expect("stable");
     }
     let h = sim.layers().support[0];
-    let wide = [h * (1.0 + sim.params().neighbor_skin)];
+    let skin = h * sim.params().neighbor_skin;
     let domain = sim.params().domain;
     let bx = &sim.boundary().x;
-    let mut grid = NeighborGrid::new(domain, wide[0]).expect("grid");
+    let mut grid = NeighborGrid::new(domain, h + skin).expect("grid");
     grid.update(&sim.particles().x);
     // Grid order, as the step keeps the store: the cell walk of a rebuild.
     let x: Vec<_> = grid
@@ -37,11 +38,11 @@ fn main() {
     let mut bgrid = grid.clone();
     bgrid.update(bx);
     let mut best = Real::INFINITY;
-    let build = || NeighborLists::build_with_static(&grid, x, |_| 0, &wide, &bgrid, bx);
-    let (mut lists, mut walls) = build();
+    let build = || NeighborLists::build_verlet(&grid, x, |_| 0, &[h], skin, &bgrid, bx);
+    let (mut lists, mut walls, mut sure) = build();
     for _ in 0..calls {
         let t = Instant::now();
-        (lists, walls) = build();
+        (lists, walls, sure) = build();
         best = best.min(t.elapsed().as_secs_f64() * 1e3);
     }
     println!(
@@ -56,7 +57,7 @@ fn main() {
         NeighborLists::filter_with_static(
             &lists,
             &walls,
-            [&[], &[]],
+            [&sure[0], &sure[1]],
             &domain,
             x,
             |_| 0,

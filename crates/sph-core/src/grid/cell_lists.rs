@@ -233,8 +233,8 @@ fn compact(
 pub(super) struct Sure<'a> {
     /// The `nc x nc` table of squared sure pair radii.
     pub(super) r2: &'a [Real],
-    /// Per class, the sure radius against static points.
-    pub(super) radius: &'a [Real],
+    /// Per class, the squared sure radius against static points.
+    pub(super) wall_r2: &'a [Real],
 }
 
 /// What every block of [`build_blocks`] reads.
@@ -282,8 +282,8 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
     #[inline(always)]
     fn block<const PERIODIC: bool, const SURE: bool>(&self, cells: &[u32]) -> WalkBlock {
         let (grid, x, class, r2) = (self.grid, self.x, &self.class, self.r2);
-        let (sr2, sradius): (&[Real], &[Real]) = match &self.sure {
-            Some(s) => (s.r2, s.radius),
+        let (sr2, wall_sr2): (&[Real], &[Real]) = match &self.sure {
+            Some(s) => (s.r2, s.wall_r2),
             None => (&[], &[]),
         };
         let mut sure = [Vec::new(), Vec::new()];
@@ -355,7 +355,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                 counts.push((idx.len() - before) as u32);
                 let before = sidx.len();
                 let w = &wall[ci];
-                let (lim, slim) = (ri * ri, if SURE { sradius[ci].powi(2) } else { 0.0 });
+                let (lim, slim) = (ri * ri, if SURE { wall_sr2[ci] } else { 0.0 });
                 let w_sure = w.select::<PERIODIC, SURE>(
                     xi,
                     image,
@@ -481,7 +481,7 @@ pub(super) struct Filter<'a, F> {
     pub(super) static_x: &'a [Vec3],
     pub(super) image: Image,
     /// Per point, how many entries at the front of its fluid and static superset lists pass
-    /// the test for sure ([`super::NeighborLists::order_sure_first`]); empty: none.
+    /// the test for sure ([`super::NeighborLists::build_verlet`]); empty: none.
     pub(super) sure: [&'a [u32]; 2],
 }
 

@@ -188,29 +188,19 @@ impl NeighborLists {
         static_grid: &NeighborGrid,
         static_x: &[Vec3],
     ) -> (Self, Self, [Vec<u32>; 2]) {
-        if skin <= 0.0 {
-            // Exact lists: nothing to filter.
-            return Self::build_with_static_sure(
-                grid,
-                x,
-                class,
-                radius,
-                static_grid,
-                static_x,
-                None,
-            );
-        }
-        let wide: Vec<Real> = radius.iter().map(|r| r + skin).collect();
+        let wide: Vec<Real> = radius.iter().map(|r| r + skin.max(0.0)).collect();
         let sure: Vec<Real> = radius
             .iter()
             .map(|r| ((r - skin) * (1.0 - 1e-9)).max(0.0))
             .collect();
         let (sure_r2, _) = pair_radii2(&sure);
-        let sure = Sure {
+        let wall_r2: Vec<Real> = sure.iter().map(|r| r * r).collect();
+        // Without a skin the lists are exact: nothing to filter, no sure pairs to order.
+        let sure = (skin > 0.0).then_some(Sure {
             r2: &sure_r2,
-            radius: &sure,
-        };
-        Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, Some(sure))
+            wall_r2: &wall_r2,
+        });
+        Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, sure)
     }
 
     fn build_with_static_sure(
@@ -346,7 +336,8 @@ impl NeighborLists {
     }
 
     /// Exact lists from superset lists (Verlet lists built with a skin by
-    /// [`NeighborLists::build_with_static`]): keeps, in their order, the pairs that pass the
+    /// [`NeighborLists::build_verlet`], or any of [`NeighborLists::build_with_static`] at
+    /// larger radii): keeps, in their order, the pairs that pass the
     /// radius tests of `build_with_static` with radii `radius` at positions `x`, written into
     /// `out` and `static_out`, whose buffers are reused (no allocation after the first call).
     /// `sure`: the counts of [`NeighborLists::build_verlet`] (lists so ordered, and no point
