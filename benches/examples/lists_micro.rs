@@ -2,12 +2,12 @@
 //! --example lists_micro -- [across] [calls]` takes the dam break after a few steps, in grid
 //! order, and prints the fastest of `calls` calls of `NeighborLists::build_verlet` (the cell
 //! walk of a rebuild, at the default skin, sure pairs first) and of
-//! `NeighborLists::filter_with_static` on its lists (ms), as the step makes them, so that a
+//! `Neighbors::filter_with_static` on its lists (ms), as the step makes them, so that a
 //! change of either can be timed apart from the rest of the step.
 
 use sph_benches::dam_break;
 use sph_core::Real;
-use sph_core::grid::{NeighborGrid, NeighborLists};
+use sph_core::grid::{NeighborGrid, NeighborLists, Neighbors};
 use std::time::Instant;
 
 fn main() {
@@ -39,39 +39,27 @@ fn main() {
     bgrid.update(bx);
     let mut best = Real::INFINITY;
     let build = || NeighborLists::build_verlet(&grid, x, |_| 0, &[h], skin, &bgrid, bx);
-    let (mut lists, mut walls, mut sure) = build();
+    let (mut lists, mut walls) = build();
     for _ in 0..calls {
         let t = Instant::now();
-        (lists, walls, sure) = build();
+        (lists, walls) = build();
         best = best.min(t.elapsed().as_secs_f64() * 1e3);
     }
     println!(
         "build: {} fluid particles, {} candidates kept, fastest of {calls}: {best:.3} ms",
         x.len(),
-        lists.pair_count() + walls.pair_count()
+        lists.built().pair_count() + walls.built().pair_count()
     );
+    let candidates = lists.built().pair_count() + walls.built().pair_count();
     let mut best = Real::INFINITY;
-    let (mut f, mut b) = Default::default();
     for _ in 0..calls {
         let t = Instant::now();
-        NeighborLists::filter_with_static(
-            &lists,
-            &walls,
-            [&sure[0], &sure[1]],
-            &domain,
-            x,
-            |_| 0,
-            &[h],
-            bx,
-            &mut f,
-            &mut b,
-        );
+        Neighbors::filter_with_static(&mut lists, &mut walls, &domain, x, |_| 0, &[h], bx);
         best = best.min(t.elapsed().as_secs_f64() * 1e3);
     }
-    let pairs = f.pair_count() + b.pair_count();
+    let pairs = lists.pair_count() + walls.pair_count();
     println!(
-        "filter: {} fluid particles, {} candidates, {pairs} pairs, fastest of {calls}: {best:.3} ms",
+        "filter: {} fluid particles, {candidates} candidates, {pairs} pairs, fastest of {calls}: {best:.3} ms",
         x.len(),
-        lists.pair_count() + walls.pair_count()
     );
 }

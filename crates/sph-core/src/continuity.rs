@@ -15,7 +15,7 @@
 
 use crate::boundary::Boundary;
 use crate::eos::Tait;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
 use crate::math::{Real, Vec3};
 use crate::params::SimParams;
@@ -34,9 +34,9 @@ pub(crate) fn advance_density<K: Kernel>(
     diffusion: Real,
     gravity: Vec3,
     dt: Real,
-    nb: &NeighborLists,
+    nb: &Neighbors,
     boundary: &Boundary,
-    bnb: &NeighborLists,
+    bnb: &Neighbors,
     p: &mut Particles,
     rate: &mut Vec<Real>,
 ) {
@@ -70,9 +70,9 @@ struct Args<'a> {
     params: &'a SimParams,
     diffusion: Real,
     gravity: Vec3,
-    nb: &'a NeighborLists,
+    nb: &'a Neighbors,
     boundary: &'a Boundary,
-    bnb: &'a NeighborLists,
+    bnb: &'a Neighbors,
 }
 
 fn density_rate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(

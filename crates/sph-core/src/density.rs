@@ -5,7 +5,7 @@
 
 use crate::boundary::Boundary;
 use crate::domain::Domain;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
 use crate::lanes::{LANES, put3};
 use crate::math::Real;
@@ -24,9 +24,9 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     params: &SimParams,
     table: &MaterialTable,
     theta: &mut Vec<Real>,
-    nb: &NeighborLists,
+    nb: &Neighbors,
     boundary: &Boundary,
-    bnb: &NeighborLists,
+    bnb: &Neighbors,
     p: &mut Particles,
 ) {
     // Static dispatch on periodicity and on "one layer only", so the pair loop has neither
@@ -45,9 +45,9 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     params: &SimParams,
     table: &MaterialTable,
     theta: &mut Vec<Real>,
-    nb: &NeighborLists,
+    nb: &Neighbors,
     boundary: &Boundary,
-    bnb: &NeighborLists,
+    bnb: &Neighbors,
     p: &mut Particles,
 ) {
     let (x, layer, material) = (&p.x, &p.layer, &p.material);
@@ -78,9 +78,9 @@ struct DensityPass<'a, K, const PERIODIC: bool, const SINGLE: bool> {
     k: &'a [K; 2],
     domain: &'a Domain,
     multi: bool,
-    nb: &'a NeighborLists,
+    nb: &'a Neighbors,
     boundary: &'a Boundary,
-    bnb: &'a NeighborLists,
+    bnb: &'a Neighbors,
     x: &'a [Vec3],
     layer: &'a [Layer],
     material: &'a [u16],
@@ -101,7 +101,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
         // (or volume), so it adds exactly 0.
         let mut sum = s.splat(0.0);
-        for chunk in self.nb.of(i).chunks(LANES) {
+        for chunk in self.nb.of(i).chunks::<LANES>() {
             let mut xij = [[0.0; LANES]; 3];
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
             for (l, &j) in chunk.iter().enumerate() {
@@ -131,7 +131,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         }
         let sum = mass[i] * ki.w_zero() + sum.total();
         let mut wall = s.splat(0.0);
-        for chunk in self.bnb.of(i).chunks(LANES) {
+        for chunk in self.bnb.of(i).chunks::<LANES>() {
             let mut xib = [[0.0; LANES]; 3];
             let mut vb = [0.0; LANES];
             for (l, &b) in chunk.iter().enumerate() {

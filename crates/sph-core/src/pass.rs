@@ -6,7 +6,7 @@
 
 use crate::StepError;
 use crate::boundary::Boundary;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::math::{Real, Vec3};
 use crate::params::{LayerParams, SimParams};
 use crate::particles::Particles;
@@ -20,11 +20,11 @@ pub struct StepContext<'a> {
     pub layers: &'a LayerParams,
     /// Fluid-fluid neighbour lists of this step; `None` once a pass has added or removed
     /// particles in this step (the lists no longer match the store).
-    pub neighbors: Option<&'a NeighborLists>,
+    pub neighbors: Option<&'a Neighbors>,
     /// Boundary particles.
     pub boundary: &'a Boundary,
     /// Fluid-boundary neighbour lists (query: fluid particle, target: boundary particle).
-    pub boundary_neighbors: Option<&'a NeighborLists>,
+    pub boundary_neighbors: Option<&'a Neighbors>,
     /// Time step of this step (s).
     pub dt: Real,
     /// Step number.

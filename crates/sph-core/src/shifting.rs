@@ -30,6 +30,7 @@
 
 use crate::StepError;
 use crate::domain::Domain;
+use crate::grid::Pairs;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::params::ParamError;
@@ -177,8 +178,8 @@ impl Gradients {
         k: &[K; 2],
         w_s: Real,
         domain: &Domain,
-        fluid: &[u32],
-        walls: &[u32],
+        fluid: Pairs<'_>,
+        walls: Pairs<'_>,
         boundary: &crate::Boundary,
         p: &Particles,
     ) -> Self {

@@ -8,7 +8,7 @@ use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::error::StepError;
 use crate::force::{internal_forces, max_acceleration};
-use crate::grid::{NeighborGrid, NeighborLists};
+use crate::grid::{NeighborGrid, NeighborLists, Neighbors};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::multifluid::MaterialTable;
@@ -73,8 +73,8 @@ pub struct Simulation {
     /// The cell width and search radius `grid` and `boundary_grid` were built with (see
     /// `fit_grid_to_layers`).
     grid_cell: (Real, Real),
-    neighbors: NeighborLists,
-    boundary_neighbors: NeighborLists,
+    neighbors: Neighbors,
+    boundary_neighbors: Neighbors,
     /// Wall-to-fluid lists (query: boundary particle), for [`BoundaryModel::Adami2012`].
     wall_to_fluid: NeighborLists,
     /// Scratch of the force pass: `p / rho^2` per particle.
@@ -83,8 +83,8 @@ pub struct Simulation {
     materials: MaterialTable,
     /// Scratch of the multi-fluid density: rest volumes `m / rho0_k`.
     rest_volume: Vec<Real>,
-    /// Verlet lists of the last rebuild ([`SimParams::neighbor_skin`]); `None` when the lists
-    /// are rebuilt at the next step.
+    /// Where the Verlet lists of the last rebuild were built ([`SimParams::neighbor_skin`]);
+    /// `None` when the lists are rebuilt at the next step.
     verlet: Option<Verlet>,
     /// Whether the last step split, merged or removed particles: the next rebuild is then
     /// made without a skin (lists that the next event would throw away again).
@@ -125,8 +125,8 @@ impl Simulation {
             grid,
             boundary_grid,
             grid_cell: (layers.max_support(), layers.max_support()),
-            neighbors: NeighborLists::default(),
-            boundary_neighbors: NeighborLists::default(),
+            neighbors: Neighbors::default(),
+            boundary_neighbors: Neighbors::default(),
             wall_to_fluid: NeighborLists::default(),
             p_over_rho2: Vec::new(),
             materials,
@@ -309,14 +309,14 @@ impl Simulation {
         self.timings.clear();
     }
 
-    /// The neighbour lists of the last step (exact: with a skin, filtered from the superset
-    /// lists).
-    pub fn neighbor_lists(&self) -> &NeighborLists {
+    /// The neighbours of the last step (exact: with a skin, the sure front of the Verlet lists
+    /// and the pairs of the rest that passed the filter).
+    pub fn neighbor_lists(&self) -> &Neighbors {
         &self.neighbors
     }
 
-    /// The fluid-to-wall neighbour lists of the last step (exact, as [`Self::neighbor_lists`]).
-    pub fn boundary_neighbor_lists(&self) -> &NeighborLists {
+    /// The fluid-to-wall neighbours of the last step (exact, as [`Self::neighbor_lists`]).
+    pub fn boundary_neighbor_lists(&self) -> &Neighbors {
         &self.boundary_neighbors
     }
 
@@ -524,7 +524,7 @@ impl Simulation {
         if rebuild {
             // With a skin: radius `support + skin`, the pairs sure to stay neighbours until
             // the next rebuild first (`NeighborLists::build_verlet`).
-            let (fluid, wall, sure) = NeighborLists::build_verlet(
+            let (fluid, wall) = NeighborLists::build_verlet(
                 &self.grid,
                 x,
                 class,
@@ -536,38 +536,25 @@ impl Simulation {
             // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
             // pairs out of range (compact kernels: they add exactly zero).
             if adami {
-                self.wall_to_fluid = wall.transpose(self.boundary.len());
+                self.wall_to_fluid = wall.built().transpose(self.boundary.len());
             }
-            if skin > 0.0 {
+            (self.neighbors, self.boundary_neighbors) = (fluid, wall);
+            self.verlet = (skin > 0.0).then(|| {
                 // The positions' buffer of the last lists is reused.
                 let mut x0 = self.verlet.take().map_or_else(Vec::new, |v| v.x);
                 x0.clone_from(x);
-                self.verlet = Some(Verlet {
-                    fluid,
-                    wall,
-                    sure,
-                    x: x0,
-                    skin,
-                });
-            } else {
-                (self.neighbors, self.boundary_neighbors) = (fluid, wall);
-                self.verlet = None;
-            }
+                Verlet { x: x0, skin }
+            });
         }
-        if let Some(v) = &self.verlet {
-            NeighborLists::filter_with_static(
-                &v.fluid,
-                &v.wall,
-                [&v.sure[0], &v.sure[1]],
-                &self.params.domain,
-                x,
-                class,
-                &support[radii],
-                &self.boundary.x,
-                &mut self.neighbors,
-                &mut self.boundary_neighbors,
-            );
-        }
+        Neighbors::filter_with_static(
+            &mut self.neighbors,
+            &mut self.boundary_neighbors,
+            &self.params.domain,
+            x,
+            class,
+            &support[radii],
+            &self.boundary.x,
+        );
         self.timings
             .record(pass_names::NEIGHBOR_SEARCH, t.elapsed());
     }
@@ -848,23 +835,16 @@ fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sy
 /// Radius class of particle `i` from the layer column.
 type LayerClass = fn(&[Layer], usize) -> usize;
 
-/// Verlet lists: the fluid and wall lists of radius `support + skin`, ordered with the pairs
-/// that stay neighbours until the next rebuild first (`sure` of them per list, fluid and wall:
-/// [`NeighborLists::build_verlet`]), and the positions they were built at.
+/// The state of the Verlet lists (held by `neighbors` and `boundary_neighbors`,
+/// [`NeighborLists::build_verlet`]): the positions they were built at and the skin.
 struct Verlet {
-    fluid: NeighborLists,
-    wall: NeighborLists,
-    sure: [Vec<u32>; 2],
     x: Vec<Vec3>,
     skin: Real,
 }
 
 impl Verlet {
     fn memory_bytes(&self) -> usize {
-        self.fluid.memory_bytes()
-            + self.wall.memory_bytes()
-            + self.sure.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<u32>()
-            + self.x.capacity() * std::mem::size_of::<Vec3>()
+        self.x.capacity() * std::mem::size_of::<Vec3>()
     }
 }
 

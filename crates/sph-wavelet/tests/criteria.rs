@@ -15,7 +15,7 @@ struct Cloud {
     x: Vec<Vec3>,
     layer: Vec<Layer>,
     mass: Vec<Real>,
-    lists: sph_core::grid::NeighborLists,
+    lists: sph_core::grid::Neighbors,
 }
 
 impl Cloud {

@@ -11,7 +11,7 @@ mod viscosity;
 
 use crate::boundary::Boundary;
 use crate::domain::Domain;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
 use crate::lanes::{LANES, put3};
 use crate::math::{Real, Vec3};
@@ -30,9 +30,9 @@ pub(crate) fn internal_forces<K: Kernel>(
     params: &SimParams,
     table: &MaterialTable,
     gravity: Vec3,
-    nb: &NeighborLists,
+    nb: &Neighbors,
     boundary: &Boundary,
-    bnb: &NeighborLists,
+    bnb: &Neighbors,
     p: &mut Particles,
     p_over_rho2: &mut Vec<Real>,
 ) {
@@ -60,9 +60,9 @@ struct Forces<'a, K> {
     params: &'a SimParams,
     table: &'a MaterialTable,
     gravity: Vec3,
-    nb: &'a NeighborLists,
+    nb: &'a Neighbors,
     boundary: &'a Boundary,
-    bnb: &'a NeighborLists,
+    bnb: &'a Neighbors,
 }
 
 impl<K: Kernel> Forces<'_, K> {
@@ -129,9 +129,9 @@ struct ForcePass<'a, K, const PERIODIC: bool, const SINGLE: bool, const MULTI: b
     c0: Real,
     rho0: Real,
     g: Vec3,
-    nb: &'a NeighborLists,
+    nb: &'a Neighbors,
     boundary: &'a Boundary,
-    bnb: &'a NeighborLists,
+    bnb: &'a Neighbors,
     x: &'a [Vec3],
     v: &'a [Vec3],
     mass: &'a [Real],
@@ -169,7 +169,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         // `(v_j - v_i) c_ij` (eq 15), on the lanes of `crate::simd`.
         let mut sp = [s.splat(0.0); 3];
         let mut sv = [s.splat(0.0); 3];
-        for chunk in self.nb.of(i).chunks(LANES) {
+        for chunk in self.nb.of(i).chunks::<LANES>() {
             let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
             // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
@@ -278,7 +278,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         };
         let zero = s.splat(0.0);
         let mut sp = [zero; 3];
-        for chunk in self.bnb.of(i).chunks(LANES) {
+        for chunk in self.bnb.of(i).chunks::<LANES>() {
             let mut xib = [[0.0; LANES]; 3];
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
             for (l, &b) in chunk.iter().enumerate() {

@@ -471,8 +471,9 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
 /// points, positions, radius class, radii, squared pair radii ([`super::neighbor_lists`]'s
 /// `pair_radii2`), whether there is one class only, static positions and the minimum image.
 pub(super) struct Filter<'a, F> {
-    pub(super) lists: &'a super::NeighborLists,
-    pub(super) static_lists: &'a super::NeighborLists,
+    /// Superset lists of the points and of the static points, with their sure fronts.
+    pub(super) lists: &'a super::Neighbors,
+    pub(super) static_lists: &'a super::Neighbors,
     pub(super) x: &'a [Vec3],
     pub(super) class: F,
     pub(super) radius: &'a [Real],
@@ -480,33 +481,24 @@ pub(super) struct Filter<'a, F> {
     pub(super) single: bool,
     pub(super) static_x: &'a [Vec3],
     pub(super) image: Image,
-    /// Per point, how many entries at the front of its fluid and static superset lists pass
-    /// the test for sure ([`super::NeighborLists::build_verlet`]); empty: none.
-    pub(super) sure: [&'a [u32]; 2],
 }
 
-impl<'a, F: Fn(usize) -> usize> Filter<'a, F> {
-    /// The exact lists of the points `range`: each superset list gathered into the candidate
-    /// buffers and put through the distance test of the cell walk, order kept.
+impl<F: Fn(usize) -> usize> Filter<'_, F> {
+    /// The filtered rest of the points `range`: the candidates behind each superset list's
+    /// sure front put through the distance test of the cell walk, order kept.
     #[inline(always)]
     fn block<const PERIODIC: bool>(&self, range: Range<usize>) -> (Block, Block) {
         let (x, class, r2, nc) = (self.x, &self.class, self.r2, self.radius.len());
         let mut counts = Vec::with_capacity(range.len());
-        let mut idx = Vec::with_capacity(range.len() * 32);
+        let mut idx = Vec::with_capacity(range.len() * 16);
         let mut scounts = Vec::with_capacity(range.len());
-        let mut sidx = Vec::with_capacity(range.len() * 8);
+        let mut sidx = Vec::with_capacity(range.len() * 4);
         let d2 = |xi: Vec3, xj: Vec3| self.image.d2::<PERIODIC>(xi, xj);
-        // The sure front of a list is kept as it is; only the rest is tested.
-        let split = |l: &'a [u32], k: usize, i: usize| {
-            l.split_at(self.sure[k].get(i).map_or(0, |&n| n as usize))
-        };
         for i in range {
             let xi = x[i];
             let ci = class(i);
             let ri = self.radius[ci].max(0.0);
-            let (sure, cand) = split(self.lists.of(i), 0, i);
-            idx.extend_from_slice(sure);
-            let before = idx.len() - sure.len();
+            let (_, cand) = self.lists.split(i);
             let len0 = idx.len();
             idx.resize(len0 + cand.len(), 0);
             let mut len = len0;
@@ -524,10 +516,8 @@ impl<'a, F: Fn(usize) -> usize> Filter<'a, F> {
                 }
             }
             idx.truncate(len);
-            counts.push((len - before) as u32);
-            let (sure, cand) = split(self.static_lists.of(i), 1, i);
-            let before = sidx.len();
-            sidx.extend_from_slice(sure);
+            counts.push((len - len0) as u32);
+            let (_, cand) = self.static_lists.split(i);
             let len0 = sidx.len();
             sidx.resize(len0 + cand.len(), 0);
             let mut len = len0;
@@ -536,7 +526,7 @@ impl<'a, F: Fn(usize) -> usize> Filter<'a, F> {
                 len += usize::from(d2(xi, self.static_x[b as usize]) < ri * ri);
             }
             sidx.truncate(len);
-            scounts.push((len - before) as u32);
+            scounts.push((len - len0) as u32);
         }
         ((counts, idx), (scounts, sidx))
     }

@@ -12,8 +12,10 @@
 mod cell_lists;
 pub mod morton;
 mod neighbor_lists;
+mod neighbors;
 
 pub use neighbor_lists::NeighborLists;
+pub use neighbors::{Chunk, Chunks, Neighbors, Pairs};
 
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};

@@ -1,7 +1,8 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
-use super::cell_lists::{Filter, Image, Sure, filter_blocks};
+use super::Neighbors;
+use super::cell_lists::Sure;
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
@@ -62,7 +63,7 @@ impl Compact {
 
 /// The `nc x nc` table of squared pair radii `max(r_a, r_b)^2` of the radius classes, computed
 /// as `build` does (`r * r`), and whether every class has the same radius.
-fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
+pub(super) fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
     let nc = radius.len();
     let mut r2 = vec![0.0; nc * nc];
     for a in 0..nc {
@@ -172,13 +173,13 @@ impl NeighborLists {
         (fluid, stat)
     }
 
-    /// Verlet lists for [`NeighborLists::filter_with_static`]: the lists of
-    /// `build_with_static` at radii `radius + skin`, and, for a grid-ordered store
-    /// (`grid.order_is_identity()`; else, and without a skin, empty), the counts of sure pairs at the front of each
-    /// fluid and static list: the pairs that pass the radius test at `radius` for as long as no
-    /// point moves `skin / 2` or more from `x`, those closer than `max(r_i, r_j) - skin`
-    /// (static: `r_i - skin`; less a margin of 1e-9 for round-off), each part in walk order.
-    /// The filter keeps them without a test.
+    /// Verlet lists for [`Neighbors::filter_with_static`]: the lists of `build_with_static`
+    /// at radii `radius + skin` with, for a grid-ordered store (`grid.order_is_identity()`;
+    /// else none), the sure pairs at the front of each fluid and static list: the pairs that
+    /// pass the radius test at `radius` for as long as no point moves `skin / 2` or more from
+    /// `x`, those closer than `max(r_i, r_j) - skin` (static: `r_i - skin`; less a margin of
+    /// 1e-9 for round-off), each part in walk order. The filter keeps them without a test.
+    /// Without a skin, exact lists ([`Neighbors::exact`]).
     pub fn build_verlet(
         grid: &NeighborGrid,
         x: &[Vec3],
@@ -187,7 +188,7 @@ impl NeighborLists {
         skin: Real,
         static_grid: &NeighborGrid,
         static_x: &[Vec3],
-    ) -> (Self, Self, [Vec<u32>; 2]) {
+    ) -> (Neighbors, Neighbors) {
         let wide: Vec<Real> = radius.iter().map(|r| r + skin.max(0.0)).collect();
         let sure: Vec<Real> = radius
             .iter()
@@ -200,7 +201,13 @@ impl NeighborLists {
             r2: &sure_r2,
             wall_r2: &wall_r2,
         });
-        Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, sure)
+        let (fluid, stat, [sf, ss]) =
+            Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, sure);
+        if skin > 0.0 {
+            (Neighbors::verlet(fluid, sf), Neighbors::verlet(stat, ss))
+        } else {
+            (Neighbors::exact(fluid), Neighbors::exact(stat))
+        }
     }
 
     fn build_with_static_sure(
@@ -335,52 +342,6 @@ impl NeighborLists {
         )
     }
 
-    /// Exact lists from superset lists (Verlet lists built with a skin by
-    /// [`NeighborLists::build_verlet`], or any of [`NeighborLists::build_with_static`] at
-    /// larger radii): keeps, in their order, the pairs that pass the
-    /// radius tests of `build_with_static` with radii `radius` at positions `x`, written into
-    /// `out` and `static_out`, whose buffers are reused (no allocation after the first call).
-    /// `sure`: the counts of [`NeighborLists::build_verlet`] (lists so ordered, and no point
-    /// moved half the skin since), whose pairs are kept without a test; `[&[], &[]]` tests
-    /// every pair.
-    #[allow(clippy::too_many_arguments)]
-    pub fn filter_with_static(
-        lists: &Self,
-        static_lists: &Self,
-        sure: [&[u32]; 2],
-        domain: &Domain,
-        x: &[Vec3],
-        class: impl Fn(usize) -> usize + Sync,
-        radius: &[Real],
-        static_x: &[Vec3],
-        out: &mut Self,
-        static_out: &mut Self,
-    ) {
-        let n = x.len();
-        debug_assert!(lists.len() == n && static_lists.len() == n);
-        let (r2, single) = pair_radii2(radius);
-        let filter = Filter {
-            lists,
-            static_lists,
-            x,
-            class,
-            radius,
-            r2: &r2,
-            single,
-            static_x,
-            image: Image::of(domain),
-            sure,
-        };
-        let parts = if domain.is_periodic() {
-            filter_blocks::<true, _>(&filter)
-        } else {
-            filter_blocks::<false, _>(&filter)
-        };
-        let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
-        out.assemble_from(n, fluid);
-        static_out.assemble_from(n, stat);
-    }
-
     /// The reverse lists: for each of `n_targets` targets `b`, the queries `i` whose list holds
     /// `b`, in ascending query index (a counting sort: one serial pass, so the order does not
     /// depend on the thread count). From lists of a symmetric radius test, as
@@ -415,7 +376,7 @@ impl NeighborLists {
     }
 
     /// [`NeighborLists::assemble`] into the buffers of `self`.
-    fn assemble_from(&mut self, n: usize, blocks: Vec<Block>) {
+    pub(super) fn assemble_from(&mut self, n: usize, blocks: Vec<Block>) {
         self.offsets.clear();
         self.offsets.reserve(n + 1);
         self.offsets.push(0u32);
@@ -689,31 +650,26 @@ mod tests {
         let mut sgrid = grid.clone();
         sgrid.update(&s);
         let (v, vs) = NeighborLists::build_with_static(&grid, &x0, class, &wide, &sgrid, &s);
+        // Superset lists without sure fronts: every pair tested.
+        let (mut f, mut b) = (Neighbors::verlet(v, vec![]), Neighbors::verlet(vs, vec![]));
         // The same points in grid order: the cell walk's Verlet lists, sure pairs first.
         let order: Vec<usize> = grid.order().iter().map(|&i| i as usize).collect();
         let xs: Vec<Vec3> = order.iter().map(|&i| x0[i]).collect();
         let cs = |k: usize| class(order[k]);
         let mut gs = grid.clone();
         gs.update(&xs);
-        let (vo, vso, sure) = NeighborLists::build_verlet(&gs, &xs, cs, &radius, skin, &sgrid, &s);
-        assert!(sure[0].iter().sum::<u32>() > 1000 && sure[1].iter().sum::<u32>() > 1000);
+        let (mut fo, mut bo) = NeighborLists::build_verlet(&gs, &xs, cs, &radius, skin, &sgrid, &s);
+        let sure = |l: &Neighbors| (0..l.len()).map(|i| l.split(i).0.len()).sum::<usize>();
+        assert!(sure(&fo) > 1000 && sure(&bo) > 1000);
         let x: Vec<Vec3> = x0
             .iter()
             .map(|&p| d.wrap(p + rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize() * 0.0099))
             .map(|p| p.clamp(d.min, d.max))
             .collect();
-        let (mut f, mut b) = Default::default();
-        let none: [&[u32]; 2] = [&[], &[]];
-        NeighborLists::filter_with_static(
-            &v, &vs, none, &d, &x, class, &radius, &s, &mut f, &mut b,
-        );
+        Neighbors::filter_with_static(&mut f, &mut b, &d, &x, class, &radius, &s);
         // Sure pairs kept untested: the same sets.
         let xm: Vec<Vec3> = order.iter().map(|&i| x[i]).collect();
-        let (mut fo, mut bo) = Default::default();
-        let counts = [&sure[0][..], &sure[1][..]];
-        NeighborLists::filter_with_static(
-            &vo, &vso, counts, &d, &xm, cs, &radius, &s, &mut fo, &mut bo,
-        );
+        Neighbors::filter_with_static(&mut fo, &mut bo, &d, &xm, cs, &radius, &s);
         let rf = |i: usize| radius[class(i)];
         let mut g2 = NeighborGrid::new(d, 0.08).unwrap();
         g2.update(&x);
@@ -730,21 +686,29 @@ mod tests {
         let back = |j: u32| order[j as usize] as u32;
         for i in 0..x.len() {
             assert_eq!(
-                sorted(f.of(i), &same),
+                sorted(&f.of(i).to_vec(), &same),
                 sorted(f0.of(i), &same),
                 "fluid list {i}"
             );
             assert_eq!(
-                sorted(b.of(i), &same),
+                sorted(&b.of(i).to_vec(), &same),
                 sorted(b0.of(i), &same),
                 "static list {i}"
             );
         }
         for (k, &i) in order.iter().enumerate() {
             let want = sorted(f0.of(i), &same);
-            assert_eq!(sorted(fo.of(k), &back), want, "sure-first fluid list {i}");
+            assert_eq!(
+                sorted(&fo.of(k).to_vec(), &back),
+                want,
+                "sure-first fluid list {i}"
+            );
             let want = sorted(b0.of(i), &same);
-            assert_eq!(sorted(bo.of(k), &same), want, "sure-first static list {i}");
+            assert_eq!(
+                sorted(&bo.of(k).to_vec(), &same),
+                want,
+                "sure-first static list {i}"
+            );
         }
     }
 

@@ -57,8 +57,8 @@ impl ParticleMap for InterfaceMap<'_> {
         let (xi, mi) = (nb.x[i], material[i]);
         let zero = s.splat(0.0);
         let (mut psi_sum, mut other) = (zero, zero);
-        for chunk in nb.lists.of(i).chunks(LANES) {
-            let psi = psi_lanes(s, nb, xi, chunk, self.inv_s2);
+        for chunk in nb.lists.of(i).chunks::<LANES>() {
+            let psi = psi_lanes(s, nb, xi, &chunk, self.inv_s2);
             let mut c = [0.0; LANES];
             for (l, &j) in chunk.iter().enumerate() {
                 c[l] = if material[j as usize] != mi { 1.0 } else { 0.0 };

@@ -14,7 +14,7 @@ pub use interface::{INTERFACE_COLUMN, material_interface};
 pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, mexican_hat_lanes, wavelet_energy};
 
-use sph_core::grid::{NeighborGrid, NeighborLists};
+use sph_core::grid::{NeighborGrid, NeighborLists, Neighbors};
 use sph_core::lanes::LANES;
 use sph_core::simd::{Lanes4, Simd};
 use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, Real, StepContext, Vec3};
@@ -39,9 +39,9 @@ pub struct Neighborhood<'a> {
     /// Layers.
     pub layer: &'a [Layer],
     /// Fluid-fluid neighbour lists.
-    pub lists: &'a NeighborLists,
+    pub lists: &'a Neighbors,
     /// Boundary particles and the fluid-boundary lists, if any.
-    pub boundary: Option<(&'a Boundary, &'a NeighborLists)>,
+    pub boundary: Option<(&'a Boundary, &'a Neighbors)>,
 }
 
 impl<'a> Neighborhood<'a> {
@@ -55,7 +55,7 @@ impl<'a> Neighborhood<'a> {
     pub fn of_step(
         ctx: &StepContext<'a>,
         p: &'a Particles,
-        lists: &'a NeighborLists,
+        lists: &'a Neighbors,
     ) -> Neighborhood<'a> {
         Neighborhood {
             domain: &ctx.params.domain,
@@ -75,12 +75,12 @@ pub fn build_lists(
     layers: &LayerParams,
     x: &[Vec3],
     layer: &[Layer],
-) -> NeighborLists {
+) -> Neighbors {
     let mut grid = NeighborGrid::new(*domain, layers.max_support())
         .expect("the solver's grid fits, so this one does");
     grid.update(x);
     let h = |i: usize| layers.support[layer[i].index()];
-    NeighborLists::build(&grid, x, h, x, h, true)
+    Neighbors::exact(NeighborLists::build(&grid, x, h, x, h, true))
 }
 
 /// The Mexican hat `psi(|x_ij| / s)` of eq 10 for the neighbours `chunk` (at most [`LANES`]
@@ -109,8 +109,8 @@ pub(crate) fn psi_lanes<S: Simd>(
 pub(crate) fn lists_for<'a>(
     ctx: &StepContext<'a>,
     p: &Particles,
-    scratch: &'a mut Option<NeighborLists>,
-) -> &'a NeighborLists {
+    scratch: &'a mut Option<Neighbors>,
+) -> &'a Neighbors {
     match ctx.neighbors {
         Some(l) => l,
         None => scratch.insert(build_lists(&ctx.params.domain, ctx.layers, &p.x, &p.layer)),

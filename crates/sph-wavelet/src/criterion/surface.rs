@@ -20,6 +20,7 @@
 
 use super::Neighborhood;
 use rayon::prelude::*;
+use sph_core::grid::Pairs;
 use sph_core::lanes::{LANES, put3};
 use sph_core::simd::{Lanes4, ParticleMap, Simd, par_map};
 use sph_core::{Real, Vec3};
@@ -137,11 +138,11 @@ impl<V: Lanes4> Moments<V> {
         nb: &Neighborhood<'_>,
         xi: Vec3,
         h2: Real,
-        ids: &[u32],
+        ids: Pairs<'_>,
         x: &[Vec3],
         vol: &[Real],
     ) {
-        for chunk in ids.chunks(LANES) {
+        for chunk in ids.chunks::<LANES>() {
             let mut d = [[0.0; LANES]; 3];
             let mut v = [0.0; LANES];
             for (l, &j) in chunk.iter().enumerate() {

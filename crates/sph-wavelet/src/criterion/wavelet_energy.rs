@@ -152,8 +152,8 @@ impl ParticleMap for EnergyMap<'_> {
         let origin = if self.relative { vi } else { Vec3::ZERO };
         let zero = s.splat(0.0);
         let (mut psi_sum, mut acc) = (zero, [zero; 3]);
-        for chunk in nb.lists.of(i).chunks(LANES) {
-            let psi = psi_lanes(s, nb, xi, chunk, inv_s2);
+        for chunk in nb.lists.of(i).chunks::<LANES>() {
+            let psi = psi_lanes(s, nb, xi, &chunk, inv_s2);
             let mut u = [[0.0; LANES]; 3];
             for (l, &j) in chunk.iter().enumerate() {
                 put3(&mut u, l, v[j as usize] - origin);

@@ -19,7 +19,7 @@
 
 use crate::StepError;
 use crate::domain::Domain;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::kernel::{CubicSpline, Kernel, Mueller2003, WendlandC2};
 use crate::math::{PI, Real, Vec3};
 use crate::particles::{ColumnId, Layer, Particles};
@@ -148,7 +148,7 @@ pub(crate) fn for_each_pair<K: ColourKernel>(
     domain: &Domain,
     x: &[Vec3],
     layer: &[Layer],
-    nb: &NeighborLists,
+    nb: &Neighbors,
     i: usize,
     mut f: impl FnMut(usize, &PairTerms),
 ) {
@@ -378,7 +378,7 @@ fn curvature_sums<K: ColourKernel>(
     domain: &Domain,
     x: &[Vec3],
     layer: &[Layer],
-    nb: &NeighborLists,
+    nb: &Neighbors,
     vol: &(impl Fn(usize) -> Real + Sync),
     depth0: &(impl Fn(usize) -> Real + Sync),
     sums: &[Sums],
