@@ -543,7 +543,8 @@ impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, 
     }
 }
 
-/// The per-block fluid and static lists of `filter_with_static`, in block order: the pairs of
+/// The per-block filtered rest of the fluid and static lists of
+/// [`super::Neighbors::filter_with_static`], in block order: the pairs behind the sure fronts of
 /// `lists` and `static_lists` (superset lists, e.g. Verlet lists of a larger radius) that pass
 /// the radius test of `build_with_static` at the positions `x`, in their list order.
 pub(super) fn filter_blocks<const PERIODIC: bool, F: Fn(usize) -> usize + Sync>(
