@@ -8,7 +8,7 @@ use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::error::StepError;
 use crate::force::{internal_forces, max_acceleration};
-use crate::grid::{NeighborGrid, NeighborLists, Neighbors};
+use crate::grid::{NeighborGrid, NeighborLists, Neighbors, RelativeDisplacement};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::multifluid::MaterialTable;
@@ -462,26 +462,23 @@ impl Simulation {
         }
     }
 
-    /// Whether the lists must be rebuilt: no Verlet lists, other particles, or some particle
-    /// moved `skin / 2` or more (less a margin for round-off) since they were built.
-    fn verlet_stale(&self) -> bool {
+    /// Whether the lists must be rebuilt: no Verlet lists, other particles, or some pair of
+    /// particles (or a particle and a wall) that could be neighbours moved a skin or more
+    /// relative to each other since they were built ([`RelativeDisplacement`]).
+    fn verlet_stale(&mut self) -> bool {
         let x = &self.particles.x;
-        let Some(v) = &self.verlet else {
+        let Some(v) = &mut self.verlet else {
             return true;
         };
-        if v.x.len() != x.len() {
-            return true;
-        }
-        let d = &self.params.domain;
-        let half = 0.5 * v.skin * (1.0 - 1e-9);
-        let max2 = reduce::max_idx(x.len(), |i| d.separation(x[i], v.x[i]).length_squared());
-        max2 >= half * half
+        v.x.len() != x.len() || !v.check.lists_hold(&self.grid, x, &v.x, v.radius, v.skin)
     }
 
     /// The lists of this step. Without a skin they are built every step. With one
     /// ([`SimParams::neighbor_skin`]: Verlet lists, as molecular dynamics codes keep them),
-    /// lists of radius `support + skin` are built when some particle has moved half the skin
-    /// since the last build, and every step filters them to the exact lists of radius
+    /// lists of radius `support + skin` are built when some pair of particles that could be
+    /// neighbours has moved a skin relative to each other since the last build
+    /// ([`RelativeDisplacement`]; not when one particle has moved half the skin: a collapsing
+    /// column carries its neighbours along), and every step filters them to the exact lists of radius
     /// `support`, so every pass sees the pairs it would see without a skin. The filter copies
     /// the pairs closer than `support - skin` at the build (they cannot have left) and tests
     /// the others: ~0.6 x the neighbours at a skin of 0.1 of the support instead of the
@@ -543,7 +540,12 @@ impl Simulation {
                 // The positions' buffer of the last lists is reused.
                 let mut x0 = self.verlet.take().map_or_else(Vec::new, |v| v.x);
                 x0.clone_from(x);
-                Verlet { x: x0, skin }
+                Verlet {
+                    x: x0,
+                    skin,
+                    radius: support[radii.clone()].iter().copied().fold(0.0, Real::max),
+                    check: RelativeDisplacement::new(&self.grid, &self.boundary_grid),
+                }
             });
         }
         Neighbors::filter_with_static(
@@ -836,15 +838,18 @@ fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sy
 type LayerClass = fn(&[Layer], usize) -> usize;
 
 /// The state of the Verlet lists (held by `neighbors` and `boundary_neighbors`,
-/// [`NeighborLists::build_verlet`]): the positions they were built at and the skin.
+/// [`NeighborLists::build_verlet`]): the positions they were built at, the skin, the largest
+/// pair radius, and the check of their relative displacements.
 struct Verlet {
     x: Vec<Vec3>,
     skin: Real,
+    radius: Real,
+    check: RelativeDisplacement,
 }
 
 impl Verlet {
     fn memory_bytes(&self) -> usize {
-        self.x.capacity() * std::mem::size_of::<Vec3>()
+        self.x.capacity() * std::mem::size_of::<Vec3>() + self.check.memory_bytes()
     }
 }
 

@@ -10,10 +10,12 @@
 //! applies that order every few steps so neighbours sit close in memory.
 
 mod cell_lists;
+mod displacement;
 pub mod morton;
 mod neighbor_lists;
 mod neighbors;
 
+pub use displacement::RelativeDisplacement;
 pub use neighbor_lists::NeighborLists;
 pub use neighbors::{Chunk, Chunks, Neighbors, Pairs};
 

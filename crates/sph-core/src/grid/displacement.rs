@@ -1,0 +1,358 @@
+//! Whether Verlet lists still hold, from the *relative* displacements of the points.
+//!
+//! Lists of radius `R + s` built at positions `x0` (pair radius `R`, skin `s`; sure pairs
+//! closer than `R - s` first, [`super::NeighborLists::build_verlet`]) hold at positions
+//! `x = x0 + d` if `|d_i - d_j| < s` for every pair that can matter: a pair missing from the
+//! lists was at least `R + s` apart, so it is still farther than `R`; a sure pair was closer
+//! than `R - s`, so it is still within `R`. The usual test, `max |d| < s / 2` (molecular
+//! dynamics codes, e.g. Allen & Tildesley, *Computer Simulation of Liquids*, §5.3.1), bounds
+//! `|d_i - d_j|` by `2 max |d|`; in a flow that carries neighbours along together (a dam
+//! break's collapsing column moves at metres per second with small velocity differences
+//! between neighbours) that bound forces a rebuild every few steps though no pair came close
+//! to entering. Here the pairs that matter are those closer than `R + 2 D` at the build
+//! (`D = max |d|`; only they can be within `R` now, and the sure pairs are among them), so
+//! their cells in the build grid are at most `k = ceil((R + 2 D) / e)` cells apart (`e` the
+//! smallest cell edge). Per cell, the box of the displacements of its points bounds
+//! `|d_i - d_j|` for every pair of points of two cells; static points (walls) do not move, so
+//! a cell holding some has `0` in its box. The lists hold if every pair of cells within `k`
+//! whose boxes can be closer than `R + 2 D` has a bound below `s`.
+
+use super::NeighborGrid;
+use crate::math::{Real, Vec3};
+use rayon::prelude::*;
+
+/// Largest cell distance checked: beyond it (`R + 2 D > 2 e`) the lists are rebuilt.
+const MAX_REACH: i32 = 2;
+
+/// No box in this cell (the slot table's empty entry).
+const EMPTY: u32 = u32::MAX;
+
+/// The cells of a build grid that hold points or static points, with the displacement box of
+/// each cell with points; made at a rebuild ([`RelativeDisplacement::new`]), checked every
+/// step ([`RelativeDisplacement::lists_hold`]).
+#[derive(Clone, Debug, Default)]
+pub struct RelativeDisplacement {
+    /// Per linear cell of the grid, its slot, or [`EMPTY`]: slots below `cells.len()` are
+    /// cells with points, the others cells with static points only (displacement 0).
+    slot: Vec<u32>,
+    /// Per cell with points (in `grid.occupied()` order): linear cell, and whether static
+    /// points are in it.
+    cells: Vec<(u32, bool)>,
+    /// Per cell with points, the bounds of the displacements of its points (`lo`, `hi`);
+    /// scratch of the last check.
+    boxes: Vec<[Vec3; 2]>,
+}
+
+impl RelativeDisplacement {
+    /// The slots of the cells of `grid` (just updated with the build positions) and of
+    /// `static_grid` (same cells) that hold points.
+    pub fn new(grid: &NeighborGrid, static_grid: &NeighborGrid) -> Self {
+        debug_assert!(grid.same_cells(static_grid));
+        let total = grid.dims().iter().map(|&d| d as usize).product();
+        let mut slot = vec![EMPTY; total];
+        let mut cells = Vec::with_capacity(grid.occupied().len());
+        for &c in grid.occupied() {
+            slot[c as usize] = cells.len() as u32;
+            cells.push((c, !static_grid.cell_points(c).is_empty()));
+        }
+        let static_only = cells.len() as u32;
+        for &c in static_grid.occupied() {
+            if slot[c as usize] == EMPTY {
+                slot[c as usize] = static_only;
+            }
+        }
+        let boxes = vec![[Vec3::ZERO; 2]; cells.len()];
+        Self { slot, cells, boxes }
+    }
+
+    /// Whether lists of radius `radius + skin` built at `x0` (the positions `grid` was last
+    /// updated with, in the store order of then) still hold at `x`: every pair within
+    /// `radius` is in them and every sure pair still within `radius` (see the module doc).
+    /// `radius` is the largest pair radius of the lists. A margin of `1e-9` of the skin
+    /// covers round-off.
+    pub fn lists_hold(
+        &mut self,
+        grid: &NeighborGrid,
+        x: &[Vec3],
+        x0: &[Vec3],
+        radius: Real,
+        skin: Real,
+    ) -> bool {
+        let domain = grid.domain();
+        let s = skin * (1.0 - 1e-9);
+        self.boxes
+            .par_iter_mut()
+            .zip(self.cells.par_iter())
+            .for_each(|(b, &(c, walls))| {
+                let (mut lo, mut hi) = if walls {
+                    (Vec3::ZERO, Vec3::ZERO)
+                } else {
+                    (Vec3::INFINITY, Vec3::NEG_INFINITY)
+                };
+                for &i in grid.cell_points(c) {
+                    let d = domain.separation(x[i as usize], x0[i as usize]);
+                    lo = lo.min(d);
+                    hi = hi.max(d);
+                }
+                *b = [lo, hi];
+            });
+        // `D` from the boxes (each point's `|d|` is at most its box's farthest corner).
+        let big_d2 = self
+            .boxes
+            .par_iter()
+            .map(|[lo, hi]| lo.abs().max(hi.abs()).length_squared())
+            .reduce(|| 0.0, Real::max);
+        if big_d2 < 0.25 * s * s {
+            // `|d_i - d_j| <= 2 D < s` for every pair.
+            return true;
+        }
+        if !big_d2.is_finite() {
+            return false;
+        }
+        let reach_len = radius + 2.0 * big_d2.sqrt();
+        let edge = grid.min_cell_edge();
+        let k = (reach_len / edge).ceil() as i32;
+        if k > MAX_REACH {
+            return false;
+        }
+        // Cell offsets whose cells can hold points closer than `reach_len`: cells `o` apart
+        // along an axis are at least `(|o| - 1) e` apart along it.
+        let mut offsets = Vec::with_capacity(125);
+        for oz in -k..=k {
+            for oy in -k..=k {
+                for ox in -k..=k {
+                    let gap = [ox, oy, oz].map(|o| ((o.abs() - 1).max(0) as Real) * edge);
+                    if gap.iter().map(|g| g * g).sum::<Real>() < reach_len * reach_len {
+                        offsets.push([ox, oy, oz]);
+                    }
+                }
+            }
+        }
+        let (dims, periodic) = (grid.dims().map(|d| d as i32), domain.periodic);
+        let (slot, boxes, cells) = (&self.slot, &self.boxes, &self.cells);
+        let s2 = s * s;
+        !(0..cells.len()).into_par_iter().any(|a| {
+            let ca = grid.cell_coords(cells[a].0).map(|v| v as i32);
+            let [lo_a, hi_a] = boxes[a];
+            offsets.iter().any(|o| {
+                let mut c = [0i32; 3];
+                for k in 0..3 {
+                    let v = ca[k] + o[k];
+                    c[k] = if periodic[k] {
+                        v.rem_euclid(dims[k])
+                    } else if (0..dims[k]).contains(&v) {
+                        v
+                    } else {
+                        return false;
+                    };
+                }
+                let linear = c[0] + dims[0] * (c[1] + dims[1] * c[2]);
+                let b = slot[linear as usize] as usize;
+                if b < a {
+                    // The pair was checked from `b`.
+                    return false;
+                }
+                let [lo_b, hi_b] = match boxes.get(b) {
+                    Some(&bx) => bx,
+                    None if b == cells.len() => [Vec3::ZERO; 2],
+                    None => return false,
+                };
+                let bound = (hi_a - lo_b).max(hi_b - lo_a);
+                bound.length_squared() >= s2
+            })
+        })
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.slot.capacity() * 4
+            + self.cells.capacity() * std::mem::size_of::<(u32, bool)>()
+            + self.boxes.capacity() * std::mem::size_of::<[Vec3; 2]>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+    use crate::grid::{NeighborLists, Neighbors};
+    use crate::rng::SplitMix64;
+
+    /// Seeded generator of the tests ([`SplitMix64`]) with a point in a box.
+    struct Rng(SplitMix64);
+    impl Rng {
+        fn new(seed: u64) -> Self {
+            Self(SplitMix64::new(seed))
+        }
+        fn next(&mut self) -> Real {
+            self.0.uniform()
+        }
+        fn vec(&mut self, lo: Vec3, hi: Vec3) -> Vec3 {
+            Vec3::new(
+                self.0.range(lo.x, hi.x),
+                self.0.range(lo.y, hi.y),
+                self.0.range(lo.z, hi.z),
+            )
+        }
+    }
+
+    /// Whether the Verlet lists of `x0` filtered at `x` are the exact lists of `x`.
+    fn lists_exact(d: Domain, x0: &[Vec3], x: &[Vec3], s: &[Vec3], r: Real, skin: Real) -> bool {
+        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+        grid.update(x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(s);
+        let (mut f, mut b) = NeighborLists::build_verlet(&grid, x0, |_| 0, &[r], skin, &sgrid, s);
+        Neighbors::filter_with_static(&mut f, &mut b, &d, x, |_| 0, &[r], s);
+        let mut g = NeighborGrid::new(d, r).unwrap();
+        g.update(x);
+        let mut sg = g.clone();
+        sg.update(s);
+        let f0 = NeighborLists::build(&g, x, |_| r, x, |_| r, true);
+        let b0 = NeighborLists::build(&sg, x, |_| r, s, |_| 0.0, false);
+        let sorted = |mut v: Vec<u32>| {
+            v.sort();
+            v
+        };
+        (0..x.len()).all(|i| {
+            sorted(f.of(i).to_vec()) == sorted(f0.of(i).to_vec())
+                && sorted(b.of(i).to_vec()) == sorted(b0.of(i).to_vec())
+        })
+    }
+
+    /// Points in grid order (as the step keeps them) and walls on the floor.
+    fn setup(d: Domain, seed: u64, cell: Real) -> (Vec<Vec3>, Vec<Vec3>) {
+        let mut rng = Rng::new(seed);
+        let x: Vec<Vec3> = (0..1500).map(|_| rng.vec(d.min, d.max)).collect();
+        let mut grid = NeighborGrid::new(d, cell).unwrap();
+        grid.update(&x);
+        let x = grid.order().iter().map(|&i| x[i as usize]).collect();
+        let s = (0..400)
+            .map(|_| rng.vec(d.min, Vec3::new(d.max.x, d.max.y, d.min.z + 0.03)))
+            .collect();
+        (x, s)
+    }
+
+    /// Whenever the check says the lists hold, they filter to the exact lists, for moves far
+    /// beyond half the skin (translations, rotation, shear, noise), on an open and a periodic
+    /// domain; and a uniform translation by 3 skins away from the walls keeps them.
+    #[test]
+    fn lists_hold_only_when_they_filter_to_exact_lists() {
+        let open = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
+        let (r, skin) = (0.08, 0.008);
+        let mut held = 0;
+        for d in [open, open.with_periodic([true, false, true])] {
+            for seed in 1..4 {
+                let (x0, s) = setup(d, seed, r + skin);
+                let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+                grid.update(&x0);
+                let mut sgrid = grid.clone();
+                sgrid.update(&s);
+                let mut check = RelativeDisplacement::new(&grid, &sgrid);
+                let mut rng = Rng::new(seed + 10);
+                let centre = (d.min + d.max) * 0.5;
+                for trial in 0..40 {
+                    let scale = skin * (0.2 + 3.0 * rng.next());
+                    let dir = rng.vec(Vec3::splat(-1.0), Vec3::ONE).normalize();
+                    let shear = skin * 2.0 * rng.next() / r;
+                    let noise = skin * 0.3 * rng.next();
+                    let x: Vec<Vec3> = x0
+                        .iter()
+                        .map(|&p| {
+                            let q = p - centre;
+                            let mv = match trial % 4 {
+                                0 => dir * scale,
+                                1 => Vec3::new(-q.y, q.x, 0.0) * (scale / 0.3),
+                                2 => Vec3::X * (q.z * shear),
+                                _ => dir * scale + rng.vec(-Vec3::ONE, Vec3::ONE) * noise,
+                            };
+                            d.wrap(p + mv).clamp(d.min, d.max)
+                        })
+                        .collect();
+                    if check.lists_hold(&grid, &x, &x0, r, skin) {
+                        held += 1;
+                        assert!(
+                            lists_exact(d, &x0, &x, &s, r, skin),
+                            "lists said to hold but not exact (seed {seed}, trial {trial})"
+                        );
+                    }
+                }
+                // Without walls, a uniform translation keeps every pair.
+                let x: Vec<Vec3> = x0.iter().map(|&p| p + Vec3::X * 3.0 * skin).collect();
+                let mut no_walls = grid.clone();
+                no_walls.update(&[]);
+                let ok =
+                    RelativeDisplacement::new(&grid, &no_walls).lists_hold(&grid, &x, &x0, r, skin);
+                assert!(
+                    ok,
+                    "a uniform translation of 3 skins held back ({d:?}, seed {seed})"
+                );
+            }
+        }
+        println!("{held} of 240 moves held");
+        assert!(held > 20, "only {held} checks held");
+    }
+
+    /// A displacement of one point by just over the skin, with the others still, is caught.
+    #[test]
+    fn one_point_moved_by_the_skin_is_caught() {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
+        let (r, skin) = (0.08, 0.008);
+        let (x0, s) = setup(d, 7, r + skin);
+        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+        grid.update(&x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let mut check = RelativeDisplacement::new(&grid, &sgrid);
+        let mut x = x0.clone();
+        x[700] += Vec3::Y * skin * 0.49;
+        assert!(check.lists_hold(&grid, &x, &x0, r, skin));
+        x[700] = x0[700] + Vec3::Y * skin * 1.01;
+        assert!(!check.lists_hold(&grid, &x, &x0, r, skin));
+    }
+
+    /// Two slabs closing on each other across an empty column of cells (each moved by 0.6
+    /// skins): the pairs that enter are in cells two apart, which a check of
+    /// adjacent cells alone would miss.
+    #[test]
+    fn pairs_closing_across_an_empty_cell_are_caught() {
+        // Six cells of just over `r + skin` along x.
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.5281, 0.2, 0.2));
+        let (r, skin) = (0.08, 0.008);
+        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+        let e = grid.min_cell_edge();
+        assert!(e < r + 1.01 * skin);
+        let mut x0 = Vec::new();
+        for (px, side) in [
+            (e - 0.01, 1.0),
+            (2.0 * e - 2e-4, 1.0),
+            (3.0 * e + 2e-4, -1.0),
+        ] {
+            for k in 0..8 {
+                for l in 0..8 {
+                    x0.push((
+                        Vec3::new(px, 0.01 + 0.025 * k as Real, 0.01 + 0.025 * l as Real),
+                        side,
+                    ));
+                }
+            }
+        }
+        grid.update(&x0.iter().map(|p| p.0).collect::<Vec<_>>());
+        let x0: Vec<(Vec3, Real)> = grid.order().iter().map(|&i| x0[i as usize]).collect();
+        let (x0, side): (Vec<Vec3>, Vec<Real>) = x0.into_iter().unzip();
+        grid.update(&x0);
+        let mut no_walls = grid.clone();
+        no_walls.update(&[]);
+        let x: Vec<Vec3> = x0
+            .iter()
+            .zip(&side)
+            .map(|(&p, &sd)| p + Vec3::X * (sd * 0.6 * skin))
+            .collect();
+        assert!(
+            !lists_exact(d, &x0, &x, &[], r, skin),
+            "the move must make new pairs"
+        );
+        let mut check = RelativeDisplacement::new(&grid, &no_walls);
+        assert!(!check.lists_hold(&grid, &x, &x0, r, skin));
+    }
+}
