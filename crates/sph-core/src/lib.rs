@@ -63,6 +63,7 @@ pub mod eos;
 pub mod error;
 pub(crate) mod force;
 pub mod grid;
+pub mod interface;
 pub mod kernel;
 pub mod lanes;
 pub mod material;

@@ -189,6 +189,10 @@ pub struct SimParams {
     /// in the collapse 50.4 against 51.0 (twice the rebuilds, each filter a third cheaper),
     /// 472 against 568 bytes per fluid particle.
     pub neighbor_skin: Real,
+    /// Jacobi sweeps of the zeroth-order pressure-gradient correction at a Large/Small layer
+    /// interface ([`crate::interface`]; 0 = off, the default). The correction keeps every pair
+    /// force antisymmetric. Single-fluid scenes only.
+    pub interface_sweeps: u32,
 }
 
 /// An invalid parameter: names the field, the value and what is allowed.
@@ -258,6 +262,7 @@ impl SimParams {
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
             neighbor_skin: 0.1,
+            interface_sweeps: 0,
         }
     }
 
@@ -326,6 +331,13 @@ impl SimParams {
                 "fluid.neighbor_skin",
                 self.neighbor_skin,
                 "must be in [0, 1] (a fraction of the support; 0 = lists every step)",
+            ));
+        }
+        if self.interface_sweeps > 100 {
+            return Err(ParamError::new(
+                "interface_sweeps",
+                self.interface_sweeps,
+                "must be at most 100",
             ));
         }
         if let DensityMethod::Continuity { diffusion } = self.density_method

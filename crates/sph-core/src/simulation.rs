@@ -79,6 +79,8 @@ pub struct Simulation {
     wall_to_fluid: NeighborLists,
     /// Scratch of the force pass: `p / rho^2` per particle.
     p_over_rho2: Vec<Real>,
+    /// Scratch of the interface correction ([`crate::interface`]).
+    interface: crate::interface::InterfaceScratch,
     /// Per-material constants (one entry for a single-fluid scene).
     materials: MaterialTable,
     /// Scratch of the multi-fluid density: rest volumes `m / rho0_k`.
@@ -129,6 +131,7 @@ impl Simulation {
             boundary_neighbors: Neighbors::default(),
             wall_to_fluid: NeighborLists::default(),
             p_over_rho2: Vec::new(),
+            interface: Default::default(),
             materials,
             rest_volume: Vec::new(),
             verlet: None,
@@ -598,6 +601,12 @@ impl Simulation {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
             internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
+            if !self.materials.multi {
+                let p = &mut self.particles;
+                let mut acc = std::mem::take(&mut p.a);
+                crate::interface::correct(&k, self.params.interface_sweeps, &self.params.domain, self.params.boundary_model, self.params.fluid.rest_density, nb, &self.boundary, bnb, p, &mut acc, &mut self.interface);
+                p.a = acc;
+            }
         });
         self.timings.record(pass_names::FORCES, t.elapsed());
     }

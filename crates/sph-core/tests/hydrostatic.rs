@@ -68,9 +68,28 @@ fn still_tank_matches_hydrostatic_pressure() {
 /// | summation, slab not tiled by the Small lattice (before) | 8.7 % | -5.4 % | 2.9 % |
 ///
 /// The continuity form meets the RMS bound; the error is largest at the interface (mean
-/// -3.6 to -3.8 % in the bins within 0.05 H of it). FIXME: the largest spurious speed is
-/// 3.6 times the bound; asserted as measured (+10 %) until the two-scale gradient at the
-/// interface is consistent.
+/// -3.6 to -3.8 % in the bins within 0.05 H of it).
+///
+/// With the zeroth-order interface correction (`SimParams::interface_sweeps`,
+/// `sph_core::interface`: antisymmetric `G_ij = gradW_ij - (a_i - a_j) W_ij`, momentum
+/// conserving), continuity density (session 8):
+///
+/// | Jacobi sweeps | RMS | bias | largest speed / sqrt(gH) | kinetic energy at 11.4 s |
+/// |---|---|---|---|---|
+/// | 0 (off, before) | 2.65 % | -2.50 % | 3.59 % | about 1e-2 J at t = 4 s |
+/// | 3 | 1.58 % | -1.56 % | 1.54 % | |
+/// | 10 (this test) | 1.55 % | -1.53 % | 1.06 % | 2.2e-4 J |
+///
+/// (the 10-sweep row measured with a probe of the same algorithm outside the crate; the
+/// assert below is set from the crate's run). FIXME: the largest speed is still 1.06 times
+/// the bound. The fastest particles now sit at the edge of the corrected region (Small at
+/// z = 0.31-0.35, Large at z = 0.55: the particles with a neighbour of the other layer),
+/// where `a` drops to zero and the unmasked neighbours' zeroth-order sum becomes
+/// `-sum_j V_j W_ij a_j`; a taper of `a` (or a mask one support wider) is the next lead.
+/// Without the correction the interface rows carry a zeroth-order error of about `g`;
+/// a non-conservative difference form in the band |z - H/2| < 0.15 (diagnostic only, it
+/// breaks momentum conservation) gave 1.45 % at t = 4 s; relaxing the interface rows to
+/// `E_i = 0` before gravity (packing, walls fixed) gave 4.9-6.0 % at t = 4 s (no better).
 ///
 /// Diagnosis (session 7): on the initial lattices the zeroth-order gradient sum
 /// `E_i = sum_j V_j gradW_ij` is 0.03-0.06 / s_L in the rows next to the interface (< 0.001
@@ -92,6 +111,7 @@ fn two_layer_tank_matches_hydrostatic_pressure() {
     let width = tank_extent(spacing, 1.0, true).1;
     let mut p = tank_params(spacing, width, DEPTH, true);
     p.density_method = DensityMethod::CONTINUITY;
+    p.interface_sweeps = 10;
     let mut sim = tank_with(p, width, DEPTH, true);
     sim.run_until(SETTLE).unwrap();
     let vref = DEPTH.sqrt();
@@ -124,7 +144,7 @@ fn two_layer_tank_matches_hydrostatic_pressure() {
     );
     // FIXME: the current state (see above), within 10 % of what was measured.
     assert!(
-        all.max_speed < 0.04 * vref,
+        all.max_speed < 0.0117 * vref,
         "spurious speed {}",
         all.max_speed
     );
