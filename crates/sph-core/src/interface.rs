@@ -22,7 +22,8 @@
 //! a_i <- (E_i + sum_j V_j W_ij a_j) / S_i
 //! ```
 //!
-//! on the particles that have a neighbour of the other layer and a full neighbourhood
+//! on the particles within one neighbour ring of one with a neighbour of the other layer
+//! ([`MASK_RINGS`]) and with a full neighbourhood
 //! (Shepard sum `c_i >= 0.9`: the correction is not applied at a free surface, where the
 //! conservative form's `E_i` is what the free-surface condition rests on); `a = 0` elsewhere.
 //! The correction of the pressure acceleration is then
@@ -34,31 +35,57 @@
 //! gradient correction, in the spirit of Bonet & Lok 1999 (Comput. Methods Appl. Mech. Engrg.
 //! 180:97, §3, the corrected gradient) but built so the pair force stays antisymmetric.
 //! Single-fluid scenes only (the multi-fluid pressure of [`crate::multifluid`] is not
-//! corrected).
+//! corrected). Made for near-hydrostatic interfaces: in a stirred periodic box (random
+//! 0.5 m/s on a jittered lattice, `tests/conservation.rs`) the corrected run overcompresses
+//! at step 256 where the uncorrected one runs 1000 steps. Where the mask covers a whole
+//! region without walls or uncorrected neighbours, a constant `a` is in the null space of the
+//! sweeps (it leaves every `G_ij` inside unchanged) and only their count bounds it.
 
 use crate::boundary::Boundary;
 use crate::domain::Domain;
-use crate::grid::NeighborLists;
+use crate::grid::Neighbors;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec3};
 use crate::params::BoundaryModel;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
+/// Neighbour rings by which the corrected region extends past the particles with a neighbour
+/// of the other layer. At its edge the unmasked neighbours' zeroth-order sum carries
+/// `-sum_j V_j W_ij a_j`; one ring further out `a` has relaxed towards zero (two-layer
+/// hydrostatic tank, 10 sweeps: largest spurious speed 1.06 % of sqrt(gH) with none, 0.54 %
+/// with one).
+const MASK_RINGS: usize = 1;
+
 /// Shepard sum below which a particle is at a free surface and left uncorrected.
 const FULL_NEIGHBOURHOOD: Real = 0.9;
 
-/// Scratch columns of the correction, kept between steps to reuse their buffers.
+/// Scratch of the correction, kept between steps to reuse its buffers.
 #[derive(Default)]
 pub(crate) struct InterfaceScratch {
-    e: Vec<Vec3>,
-    s: Vec<Real>,
+    /// Per particle: corrected (after the rings and the Shepard test).
     mask: Vec<bool>,
+    grown: Vec<bool>,
+    /// The particles with a corrected neighbour or corrected themselves, ascending.
+    touched: Vec<u32>,
+    /// Per touched particle: `E_i`, `S_i`, and its pairs with a corrected end (`j`, `W_ij`).
+    rows: Vec<Row>,
+    /// Per particle: the correction vector `a`, and the next sweep's.
     a: Vec<Vec3>,
     next: Vec<Vec3>,
 }
 
-/// Adds the correction to `acc` after `sweeps` Jacobi sweeps (nothing when `sweeps == 0`).
+/// One touched particle's sums and pair weights.
+#[derive(Default)]
+struct Row {
+    e: Vec3,
+    s: Real,
+    pairs: Vec<(u32, Real)>,
+}
+
+/// Adds the correction to `acc` after `sweeps` Jacobi sweeps. The caller runs it only where
+/// both layers are present. Kernel values are taken once per pair with a corrected end; the
+/// sweeps reuse them.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn correct<K: Kernel>(
     k: &[K; 2],
@@ -66,125 +93,171 @@ pub(crate) fn correct<K: Kernel>(
     domain: &Domain,
     model: BoundaryModel,
     rho0: Real,
-    nb: &NeighborLists,
+    nb: &Neighbors,
     boundary: &Boundary,
-    bnb: &NeighborLists,
+    bnb: &Neighbors,
     p: &Particles,
     acc: &mut [Vec3],
     scratch: &mut InterfaceScratch,
 ) {
-    if sweeps == 0 || p.count_per_layer().contains(&0) {
-        return;
-    }
     let n = p.len();
     let (x, mass, rho, layer) = (&p.x, &p.mass, &p.density, &p.layer);
-    let pair_w =
-        |i: usize, j: usize, r: Real| 0.5 * (k[layer[i].index()].w(r) + k[layer[j].index()].w(r));
     let sc = scratch;
-    // E_i, S_i and the mask.
-    let mut es: Vec<(Vec3, Real, bool)> = Vec::with_capacity(n);
+    // The mixed particles (a neighbour of the other layer), `MASK_RINGS` neighbour rings
+    // wider (see the constant): no kernel work yet.
     (0..n)
         .into_par_iter()
-        .map(|i| {
+        .map(|i| nb.of(i).iter().any(|&j| layer[j as usize] != layer[i]))
+        .collect_into_vec(&mut sc.mask);
+    for _ in 0..MASK_RINGS {
+        grow(nb, &sc.mask, &mut sc.grown);
+        std::mem::swap(&mut sc.mask, &mut sc.grown);
+    }
+    // Kept where the neighbourhood is full.
+    let shepard_full = |i: usize| {
+        let ki = &k[layer[i].index()];
+        let fluid: Real = nb
+            .of(i)
+            .iter()
+            .map(|&j| {
+                let j = j as usize;
+                let r = domain.separation(x[i], x[j]).length();
+                mass[j] / rho[j] * 0.5 * (ki.w(r) + k[layer[j].index()].w(r))
+            })
+            .sum();
+        let walls: Real = bnb
+            .of(i)
+            .iter()
+            .map(|&b| {
+                let r = domain.separation(x[i], boundary.x[b as usize]).length();
+                boundary.volume[b as usize] * ki.w(r)
+            })
+            .sum();
+        mass[i] / rho[i] * ki.w_zero() + fluid + walls >= FULL_NEIGHBOURHOOD
+    };
+    sc.mask
+        .par_iter_mut()
+        .enumerate()
+        .filter(|(_, m)| **m)
+        .for_each(|(i, m)| *m = shepard_full(i));
+    grow(nb, &sc.mask, &mut sc.grown);
+    sc.touched.clear();
+    sc.touched
+        .extend((0..n as u32).filter(|&i| sc.grown[i as usize]));
+    if sc.touched.is_empty() {
+        return;
+    }
+    // Rows: `E_i`, `S_i` (`S_i` without the self term) of the corrected particles, and the
+    // pair weights of every touched particle.
+    let mask = &sc.mask;
+    sc.touched
+        .par_iter()
+        .map(|&i| {
+            let i = i as usize;
             let ki = &k[layer[i].index()];
-            let (mut e, mut s) = (Vec3::ZERO, 0.0);
-            let mut mixed = false;
+            let mut row = Row::default();
             for &j in nb.of(i) {
                 let j = j as usize;
                 let xij = domain.separation(x[i], x[j]);
                 let r = xij.length();
-                if r <= 0.0 {
+                if r <= 0.0 || !(mask[i] || mask[j]) {
                     continue;
                 }
                 let kj = &k[layer[j].index()];
-                let v = mass[j] / rho[j];
-                e += xij * (v * 0.5 * (ki.dw_dr(r) + kj.dw_dr(r)) / r);
-                s += v * 0.5 * (ki.w(r) + kj.w(r));
-                mixed |= layer[j] != layer[i];
-            }
-            for &b in bnb.of(i) {
-                let b = b as usize;
-                let xib = domain.separation(x[i], boundary.x[b]);
-                let r = xib.length();
-                if r <= 0.0 || r >= ki.support() {
-                    continue;
+                let w = 0.5 * (ki.w(r) + kj.w(r));
+                if mask[i] {
+                    let v = mass[j] / rho[j];
+                    row.e += xij * (v * 0.5 * (ki.dw_dr(r) + kj.dw_dr(r)) / r);
+                    row.s += v * w;
                 }
-                e += xib * (boundary.volume[b] * ki.dw_dr(r) / r);
-                s += boundary.volume[b] * ki.w(r);
+                row.pairs.push((j as u32, w));
             }
-            let shepard = s + mass[i] / rho[i] * ki.w_zero();
-            (e, s, mixed && shepard >= FULL_NEIGHBOURHOOD)
-        })
-        .collect_into_vec(&mut es);
-    sc.e.clear();
-    sc.s.clear();
-    sc.mask.clear();
-    sc.e.extend(es.iter().map(|t| t.0));
-    sc.s.extend(es.iter().map(|t| t.1));
-    sc.mask.extend(es.iter().map(|t| t.2));
-    if !sc.mask.iter().any(|&m| m) {
-        return;
-    }
-    // Jacobi sweeps from a = 0.
-    sc.a.clear();
-    sc.a.resize(n, Vec3::ZERO);
-    for _ in 0..sweeps {
-        let (a, e, s, mask) = (&sc.a, &sc.e, &sc.s, &sc.mask);
-        (0..n)
-            .into_par_iter()
-            .map(|i| {
-                if !mask[i] {
-                    return Vec3::ZERO;
-                }
-                let mut sum = e[i];
-                for &j in nb.of(i) {
-                    let j = j as usize;
-                    if !mask[j] {
+            if mask[i] {
+                for &b in bnb.of(i) {
+                    let b = b as usize;
+                    let xib = domain.separation(x[i], boundary.x[b]);
+                    let r = xib.length();
+                    if r <= 0.0 || r >= ki.support() {
                         continue;
                     }
-                    let r = domain.separation(x[i], x[j]).length();
-                    sum += a[j] * (mass[j] / rho[j] * pair_w(i, j, r));
+                    row.e += xib * (boundary.volume[b] * ki.dw_dr(r) / r);
+                    row.s += boundary.volume[b] * ki.w(r);
                 }
-                sum / s[i]
+            }
+            row
+        })
+        .collect_into_vec(&mut sc.rows);
+    // Jacobi sweeps from a = 0, on the corrected particles.
+    sc.a.clear();
+    sc.a.resize(n, Vec3::ZERO);
+    sc.next.clone_from(&sc.a);
+    for _ in 0..sweeps {
+        let (a, rows) = (&sc.a, &sc.rows);
+        let next: Vec<(usize, Vec3)> = sc
+            .touched
+            .par_iter()
+            .zip(rows.par_iter())
+            .filter(|(i, _)| mask[**i as usize])
+            .map(|(&i, row)| {
+                let sum = row.pairs.iter().filter(|(j, _)| mask[*j as usize]).fold(
+                    row.e,
+                    |sum, &(j, w)| {
+                        let j = j as usize;
+                        sum + a[j] * (mass[j] / rho[j] * w)
+                    },
+                );
+                (i as usize, sum / row.s)
             })
-            .collect_into_vec(&mut sc.next);
+            .collect();
+        for (i, v) in next {
+            sc.next[i] = v;
+        }
         std::mem::swap(&mut sc.a, &mut sc.next);
     }
     // The correction of the pressure acceleration.
-    let (a, mask) = (&sc.a, &sc.mask);
+    let a = &sc.a;
     let q = |i: usize| p.pressure[i] / (rho[i] * rho[i]);
     let adami = model == BoundaryModel::Adami2012;
-    acc.par_iter_mut().enumerate().for_each(|(i, out)| {
-        let ki = &k[layer[i].index()];
-        let qi = q(i);
-        let mut f = Vec3::ZERO;
-        for &j in nb.of(i) {
-            let j = j as usize;
-            if !mask[i] && !mask[j] {
-                continue;
-            }
-            let r = domain.separation(x[i], x[j]).length();
-            if r <= 0.0 {
-                continue;
-            }
-            f += (a[i] - a[j]) * (mass[j] * (qi + q(j)) * pair_w(i, j, r));
-        }
-        if mask[i] {
-            // Adami: `-psi (q_i + p_b/rho0^2) G_ib`; Akinci: `-psi q_i G_ib`.
-            for &b in bnb.of(i) {
-                let b = b as usize;
-                let r = domain.separation(x[i], boundary.x[b]).length();
-                if r >= ki.support() {
-                    continue;
+    let forces: Vec<Vec3> = sc
+        .touched
+        .par_iter()
+        .zip(sc.rows.par_iter())
+        .map(|(&i, row)| {
+            let i = i as usize;
+            let qi = q(i);
+            let mut f = row.pairs.iter().fold(Vec3::ZERO, |f, &(j, w)| {
+                let j = j as usize;
+                f + (a[i] - a[j]) * (mass[j] * (qi + q(j)) * w)
+            });
+            if mask[i] {
+                // Adami: `-psi (q_i + p_b/rho0^2) G_ib`; Akinci: `-psi q_i G_ib`.
+                let ki = &k[layer[i].index()];
+                for &b in bnb.of(i) {
+                    let b = b as usize;
+                    let r = domain.separation(x[i], boundary.x[b]).length();
+                    if r >= ki.support() {
+                        continue;
+                    }
+                    let pb = if adami {
+                        boundary.pressure[b] / (rho0 * rho0)
+                    } else {
+                        0.0
+                    };
+                    f += a[i] * (rho0 * boundary.volume[b] * (qi + pb) * ki.w(r));
                 }
-                let pb = if adami {
-                    boundary.pressure[b] / (rho0 * rho0)
-                } else {
-                    0.0
-                };
-                f += a[i] * (rho0 * boundary.volume[b] * (qi + pb) * ki.w(r));
             }
-        }
-        *out += f;
-    });
+            f
+        })
+        .collect();
+    for (&i, f) in sc.touched.iter().zip(forces) {
+        acc[i as usize] += f;
+    }
+}
+
+/// `out[i]`: `mask[i]` or a neighbour's.
+fn grow(nb: &Neighbors, mask: &[bool], out: &mut Vec<bool>) {
+    (0..mask.len())
+        .into_par_iter()
+        .map(|i| mask[i] || nb.of(i).iter().any(|&j| mask[j as usize]))
+        .collect_into_vec(out);
 }

@@ -195,6 +195,9 @@ pub struct SimParams {
     pub interface_sweeps: u32,
 }
 
+/// Largest [`SimParams::interface_sweeps`].
+pub const MAX_INTERFACE_SWEEPS: u32 = 100;
+
 /// An invalid parameter: names the field, the value and what is allowed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{field} = {value}: {allowed}")]
@@ -333,11 +336,11 @@ impl SimParams {
                 "must be in [0, 1] (a fraction of the support; 0 = lists every step)",
             ));
         }
-        if self.interface_sweeps > 100 {
+        if self.interface_sweeps > MAX_INTERFACE_SWEEPS {
             return Err(ParamError::new(
                 "interface_sweeps",
                 self.interface_sweeps,
-                "must be at most 100",
+                format!("must be at most {MAX_INTERFACE_SWEEPS}"),
             ));
         }
         if let DensityMethod::Continuity { diffusion } = self.density_method

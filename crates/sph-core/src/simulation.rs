@@ -33,6 +33,9 @@ pub mod pass_names {
     pub const WALL_PRESSURE: &str = "wall pressure";
     /// Pressure, viscosity and gravity (eqs 14, 15).
     pub const FORCES: &str = "pressure + viscosity";
+    /// Zeroth-order pressure-gradient correction at a Large/Small interface
+    /// ([`crate::interface`]; only with `SimParams::interface_sweeps > 0` and both layers).
+    pub const INTERFACE_CORRECTION: &str = "interface correction";
     /// Velocity update, advection, domain check.
     pub const INTEGRATE: &str = "integration";
 }
@@ -601,14 +604,18 @@ impl Simulation {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
             internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
-            if !self.materials.multi {
+            self.timings.record(pass_names::FORCES, t.elapsed());
+            // Only where both layers meet in a single-fluid scene that asks for it.
+            let sweeps = self.params.interface_sweeps;
+            if sweeps > 0 && !self.materials.multi && !self.particles.count_per_layer().contains(&0) {
+                let t = Instant::now();
                 let p = &mut self.particles;
                 let mut acc = std::mem::take(&mut p.a);
-                crate::interface::correct(&k, self.params.interface_sweeps, &self.params.domain, self.params.boundary_model, self.params.fluid.rest_density, nb, &self.boundary, bnb, p, &mut acc, &mut self.interface);
+                crate::interface::correct(&k, sweeps, &self.params.domain, self.params.boundary_model, self.params.fluid.rest_density, nb, &self.boundary, bnb, p, &mut acc, &mut self.interface);
                 p.a = acc;
+                self.timings.record(pass_names::INTERFACE_CORRECTION, t.elapsed());
             }
         });
-        self.timings.record(pass_names::FORCES, t.elapsed());
     }
 
     /// Benchmark hook: the neighbour search of a step (grid update, the Morton re-sort when

@@ -1,13 +1,14 @@
 //! Conservation in a closed periodic box without gravity: every pair force of the default
 //! (`TwoScaleForm::Conservative`) form is antisymmetric, so total linear momentum is constant to
-//! round-off; mass is never touched.
+//! round-off (also with the interface correction of `sph_core::interface`); mass is never
+//! touched.
 
 use sph_core::rng::SplitMix64;
 use sph_core::{
     Domain, FluidBlock, Layer, NegativePressure, Real, SimParams, SimulationBuilder, Vec3,
 };
 
-fn periodic_box(mixed: bool) -> sph_core::Simulation {
+fn periodic_box(mixed: bool, interface_sweeps: u32) -> sph_core::Simulation {
     let l = 0.2;
     let s = 0.02;
     let d = Domain::new(Vec3::ZERO, Vec3::splat(l)).with_periodic([true; 3]);
@@ -17,6 +18,7 @@ fn periodic_box(mixed: bool) -> sph_core::Simulation {
     p.fluid.viscosity = 0.5;
     p.fluid.artificial_viscosity = 0.05;
     p.fluid.negative_pressure = NegativePressure::Keep;
+    p.interface_sweeps = interface_sweeps;
     let block = |min: Vec3, max: Vec3, layer| FluidBlock {
         min,
         max,
@@ -61,8 +63,8 @@ fn masses_by_id(sim: &sph_core::Simulation) -> Vec<(u32, u64)> {
     v
 }
 
-fn check(mixed: bool) {
-    let mut sim = periodic_box(mixed);
+fn check(mixed: bool, interface_sweeps: u32, steps: usize) {
+    let mut sim = periodic_box(mixed, interface_sweeps);
     let m0 = masses_by_id(&sim);
     let p0 = sim.particles().total_momentum();
     let scale: Real = sim
@@ -73,14 +75,14 @@ fn check(mixed: bool) {
         .map(|(m, v)| m * v.length())
         .sum();
     let mut worst: Real = 0.0;
-    for _ in 0..1000 {
+    for _ in 0..steps {
         sim.step().unwrap();
         let dp = (sim.particles().total_momentum() - p0).length() / scale;
         worst = worst.max(dp);
     }
     let n = sim.particles().len();
     println!(
-        "mixed = {mixed}: {n} particles, largest |P - P0| / sum m|v0| over 1000 steps = {worst:.3e}"
+        "mixed = {mixed}, interface sweeps {interface_sweeps}: {n} particles, largest |P - P0| / sum m|v0| over {steps} steps = {worst:.3e}"
     );
     assert_eq!(
         masses_by_id(&sim),
@@ -93,10 +95,20 @@ fn check(mixed: bool) {
 
 #[test]
 fn momentum_conserved_to_round_off_one_layer() {
-    check(false);
+    check(false, 0, 1000);
 }
 
 #[test]
 fn momentum_conserved_to_round_off_two_layers() {
-    check(true);
+    check(true, 0, 1000);
+}
+
+/// The interface correction (`sph_core::interface`) replaces the pair gradient by the
+/// antisymmetric `gradW_ij - (a_i - a_j) W_ij`: still equal and opposite pair forces. 200
+/// steps: in this violent stirred box (random 0.5 m/s, jittered lattice) the corrected run
+/// overcompresses at step 256 (30.3 % against the 30 % limit) where the uncorrected one runs
+/// 1000 steps; the correction is made for near-hydrostatic interfaces (off by default).
+#[test]
+fn momentum_conserved_to_round_off_with_the_interface_correction() {
+    check(true, 10, 200);
 }

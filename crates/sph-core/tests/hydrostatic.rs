@@ -63,7 +63,7 @@ fn still_tank_matches_hydrostatic_pressure() {
 ///
 /// | density | RMS | bias | largest speed / sqrt(gH) |
 /// |---|---|---|---|
-/// | continuity (this test) | 2.65 % | -2.50 % | 3.59 % |
+/// | continuity, no interface correction | 2.65 % | -2.50 % | 3.59 % |
 /// | summation, eq 4 | 8.98 % | +4.93 % | 4.13 % |
 /// | summation, slab not tiled by the Small lattice (before) | 8.7 % | -5.4 % | 2.9 % |
 ///
@@ -78,14 +78,17 @@ fn still_tank_matches_hydrostatic_pressure() {
 /// |---|---|---|---|---|
 /// | 0 (off, before) | 2.65 % | -2.50 % | 3.59 % | about 1e-2 J at t = 4 s |
 /// | 3 | 1.58 % | -1.56 % | 1.54 % | |
-/// | 10 (this test) | 1.55 % | -1.53 % | 1.06 % | 2.2e-4 J |
+/// | 10, probe outside the crate | 1.55 % | -1.53 % | 1.06 % | 2.2e-4 J |
+/// | 10, the crate (session 9) | 1.55 % | -1.53 % | 1.06 % | |
+/// | 10, mask one ring wider (this test, session 9) | 1.52 % | -1.49 % | 0.544 % | |
+/// | 10, mask two rings wider | 1.13 % | -0.36 % | 6.94 % | |
 ///
-/// (the 10-sweep row measured with a probe of the same algorithm outside the crate; the
-/// assert below is set from the crate's run). FIXME: the largest speed is still 1.06 times
-/// the bound. The fastest particles now sit at the edge of the corrected region (Small at
-/// z = 0.31-0.35, Large at z = 0.55: the particles with a neighbour of the other layer),
-/// where `a` drops to zero and the unmasked neighbours' zeroth-order sum becomes
-/// `-sum_j V_j W_ij a_j`; a taper of `a` (or a mask one support wider) is the next lead.
+/// With the mask of the particles that have a neighbour of the other layer only, the fastest
+/// particles sat at its edge (Small at z = 0.31-0.35, Large at z = 0.55), where `a` drops
+/// to zero and the unmasked neighbours' zeroth-order sum becomes `-sum_j V_j W_ij a_j`; one
+/// neighbour ring more (`interface::MASK_RINGS`) halves the largest speed and meets the
+/// bound. Two rings are much worse (a wider band of particles relaxes `a` towards a state
+/// the pressure does not hold): the constant is not a tuning knob.
 /// Without the correction the interface rows carry a zeroth-order error of about `g`;
 /// a non-conservative difference form in the band |z - H/2| < 0.15 (diagnostic only, it
 /// breaks momentum conservation) gave 1.45 % at t = 4 s; relaxing the interface rows to
@@ -117,6 +120,7 @@ fn two_layer_tank_matches_hydrostatic_pressure() {
     let vref = DEPTH.sqrt();
     let all = measure(&sim, DEPTH, |_| true);
     report("two-layer tank", &sim, &all, vref);
+    println!("{}", sim.timings().table());
     let p = sim.particles();
     // The Small block fills the lower half (whole Small rows up to ~H/2).
     let interface = 0.5 * DEPTH;
@@ -142,9 +146,8 @@ fn two_layer_tank_matches_hydrostatic_pressure() {
         "RMS pressure error at the interface {}",
         near.rms_pressure
     );
-    // FIXME: the current state (see above), within 10 % of what was measured.
     assert!(
-        all.max_speed < 0.0117 * vref,
+        all.max_speed < required_speed * vref,
         "spurious speed {}",
         all.max_speed
     );

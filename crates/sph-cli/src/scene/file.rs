@@ -171,6 +171,9 @@ pub struct FluidFile {
     /// Verlet skin of the neighbour lists as a fraction of the support (default 0.1; 0 builds
     /// the lists every step, for the least memory; [`sph_core::SimParams::neighbor_skin`]).
     pub neighbor_skin: Option<f64>,
+    /// Jacobi sweeps of the pressure-gradient correction at a Large/Small interface (default
+    /// 0 = off; [`sph_core::SimParams::interface_sweeps`]).
+    pub interface_sweeps: Option<u32>,
     /// Rest density (kg/m^3, default 1000). Set per `[[material]]` in a scene with materials.
     pub rest_density: Option<f64>,
     /// Dynamic viscosity (Pa s, default 0). Set per `[[material]]` in a scene with materials.

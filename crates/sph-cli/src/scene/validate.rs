@@ -221,6 +221,17 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         SimParams::new(domain, spacing).neighbor_skin,
         Range::closed(0.0, 1.0),
     );
+    let interface_sweeps = f.interface_sweeps.unwrap_or(0);
+    if interface_sweeps > sph_core::params::MAX_INTERFACE_SWEEPS {
+        c.fail(
+            "fluid.interface_sweeps",
+            interface_sweeps,
+            format!(
+                "an integer in [0, {}]",
+                sph_core::params::MAX_INTERFACE_SWEEPS
+            ),
+        );
+    }
     let rest_density = c.opt(
         "fluid.rest_density",
         f.rest_density,
@@ -593,6 +604,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     };
     params.support_factor = support_factor;
     params.neighbor_skin = neighbor_skin;
+    params.interface_sweeps = interface_sweeps;
     params.split_count = split_count;
     params.gravity = gravity;
     params.time_stepping = time_stepping;
