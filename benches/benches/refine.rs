@@ -12,17 +12,21 @@ use sph_wavelet::scenes::{
 };
 use std::time::Duration;
 
-/// Particle counts: the paper's Table 2 rows 16k and 120k (cut down under `cfg(test)`).
-#[cfg(not(test))]
-const SIZES: [usize; 2] = [16_000, 120_000];
-#[cfg(test)]
-const SIZES: [usize; 2] = [1_000, 2_000];
+/// Particle counts: the paper's Table 2 rows 16k and 120k (cut down in a smoke run,
+/// [`sph_benches::smoke_run`]).
+fn sizes() -> [usize; 2] {
+    if sph_benches::smoke_run() {
+        [1_000, 2_000]
+    } else {
+        [16_000, 120_000]
+    }
+}
 
 /// Benchmarks one step, plain and adaptive, at each size.
 pub fn refine(c: &mut Criterion) {
     let mut g = c.benchmark_group("refine");
     g.sample_size(10);
-    for n in SIZES {
+    for n in sizes() {
         for adaptive in [false, true] {
             let mut sim = dam_break_column(n);
             if adaptive {

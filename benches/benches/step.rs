@@ -1,33 +1,39 @@
 //! Per-pass benchmarks on the dam break (issue #2): neighbour rebuild, density pass, force
 //! pass and one full step, at about 16,000 and 120,000 fluid particles, as particle-steps per
-//! second (`Throughput::Elements` = fluid particles). Under `cfg(test)` (`cargo test
-//! --benches`) the scene is cut to a few hundred particles so the benches only smoke-run.
+//! second (`Throughput::Elements` = fluid particles). In a smoke run (`cargo test
+//! --benches`, [`sph_benches::smoke_run`]) the scene is cut to a few hundred particles.
 
 use criterion::{BenchmarkId, Criterion, Throughput};
 use sph_benches::dam_break;
 use std::time::Duration;
 
-/// (label, particles across the column).
-#[cfg(not(test))]
-const SIZES: [(&str, usize); 2] = [
-    ("16k", sph_benches::ACROSS_16K),
-    ("120k", sph_benches::ACROSS_120K),
-];
-#[cfg(test)]
-const SIZES: [(&str, usize); 1] = [("smoke", 6)];
+/// (label, particles across the column): 16k and 120k, or a few hundred particles in a smoke
+/// run ([`sph_benches::smoke_run`]).
+fn sizes() -> Vec<(&'static str, usize)> {
+    if sph_benches::smoke_run() {
+        vec![("smoke", 6)]
+    } else {
+        vec![
+            ("16k", sph_benches::ACROSS_16K),
+            ("120k", sph_benches::ACROSS_120K),
+        ]
+    }
+}
 
 /// Steps taken before measuring, so the column has started to move.
-const WARMUP_STEPS: usize = if cfg!(test) { 2 } else { 20 };
+fn warmup_steps() -> usize {
+    if sph_benches::smoke_run() { 2 } else { 20 }
+}
 
 /// The benches of one size: each pass on the default simulation (Verlet lists of skin
 /// 0.2 h, `SimParams::neighbor_skin`), the full neighbour rebuild on lists without a skin
 /// (on the skin simulation a repeated search only filters), and a full step of each.
 pub fn passes(c: &mut Criterion) {
-    for (label, across) in SIZES {
+    for (label, across) in sizes() {
         let mut sim = dam_break(across);
         let mut exact = dam_break(across);
         exact.set_neighbor_skin(0.0).expect("valid skin");
-        for _ in 0..WARMUP_STEPS {
+        for _ in 0..warmup_steps() {
             sim.step().expect("the dam break is stable");
             exact.step().expect("the dam break is stable");
         }
@@ -40,7 +46,7 @@ pub fn passes(c: &mut Criterion) {
         );
         let mut g = c.benchmark_group(format!("dam_break_{label}"));
         g.throughput(Throughput::Elements(n as u64));
-        if !cfg!(test) {
+        if !sph_benches::smoke_run() {
             g.sample_size(10)
                 .warm_up_time(Duration::from_secs(2))
                 .measurement_time(Duration::from_secs(8));

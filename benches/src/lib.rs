@@ -10,6 +10,14 @@ use sph_core::{
     Domain, FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3,
 };
 
+/// Whether the benchmark binary runs as a smoke test: `cargo bench` passes `--bench` to it
+/// (criterion's own test for its measuring mode); `cargo test --benches` does not. Cargo
+/// builds bench targets with `cfg(test)` under `cargo bench` too, so `cfg(test)` cannot tell
+/// the two apart (it made `cargo bench` time only the smoke sizes).
+pub fn smoke_run() -> bool {
+    !std::env::args().any(|a| a == "--bench")
+}
+
 /// Column width (m).
 const WIDTH: Real = 0.4;
 
