@@ -63,12 +63,13 @@ const FULL_NEIGHBOURHOOD: Real = 0.9;
 /// Scratch of the correction, kept between steps to reuse its buffers.
 #[derive(Default)]
 pub(crate) struct InterfaceScratch {
-    /// Per particle: corrected (after the rings and the Shepard test).
+    /// Per particle: a candidate (mixed, or within `MASK_RINGS` of one), then corrected (a
+    /// candidate with a full neighbourhood).
     mask: Vec<bool>,
     grown: Vec<bool>,
-    /// The particles with a corrected neighbour or corrected themselves, ascending.
+    /// The candidates and their neighbours, ascending.
     touched: Vec<u32>,
-    /// Per touched particle: `E_i`, `S_i`, and its pairs with a corrected end (`j`, `W_ij`).
+    /// Per touched particle: `E_i`, `S_i`, and its pairs with a candidate end (`j`, `W_ij`).
     rows: Vec<Row>,
     /// Per particle: the correction vector `a`, and the next sweep's.
     a: Vec<Vec3>,
@@ -113,33 +114,7 @@ pub(crate) fn correct<K: Kernel>(
         grow(nb, &sc.mask, &mut sc.grown);
         std::mem::swap(&mut sc.mask, &mut sc.grown);
     }
-    // Kept where the neighbourhood is full.
-    let shepard_full = |i: usize| {
-        let ki = &k[layer[i].index()];
-        let fluid: Real = nb
-            .of(i)
-            .iter()
-            .map(|&j| {
-                let j = j as usize;
-                let r = domain.separation(x[i], x[j]).length();
-                mass[j] / rho[j] * 0.5 * (ki.w(r) + k[layer[j].index()].w(r))
-            })
-            .sum();
-        let walls: Real = bnb
-            .of(i)
-            .iter()
-            .map(|&b| {
-                let r = domain.separation(x[i], boundary.x[b as usize]).length();
-                boundary.volume[b as usize] * ki.w(r)
-            })
-            .sum();
-        mass[i] / rho[i] * ki.w_zero() + fluid + walls >= FULL_NEIGHBOURHOOD
-    };
-    sc.mask
-        .par_iter_mut()
-        .enumerate()
-        .filter(|(_, m)| **m)
-        .for_each(|(i, m)| *m = shepard_full(i));
+    // The candidates and their neighbours, ascending.
     grow(nb, &sc.mask, &mut sc.grown);
     sc.touched.clear();
     sc.touched
@@ -147,9 +122,9 @@ pub(crate) fn correct<K: Kernel>(
     if sc.touched.is_empty() {
         return;
     }
-    // Rows: `E_i`, `S_i` (`S_i` without the self term) of the corrected particles, and the
-    // pair weights of every touched particle.
-    let mask = &sc.mask;
+    // Rows: `E_i`, `S_i` (`S_i` without the self term) of the candidates, and the pair
+    // weights of every pair with a candidate end.
+    let candidate = &sc.mask;
     sc.touched
         .par_iter()
         .map(|&i| {
@@ -160,19 +135,19 @@ pub(crate) fn correct<K: Kernel>(
                 let j = j as usize;
                 let xij = domain.separation(x[i], x[j]);
                 let r = xij.length();
-                if r <= 0.0 || !(mask[i] || mask[j]) {
+                if r <= 0.0 || !(candidate[i] || candidate[j]) {
                     continue;
                 }
                 let kj = &k[layer[j].index()];
                 let w = 0.5 * (ki.w(r) + kj.w(r));
-                if mask[i] {
+                if candidate[i] {
                     let v = mass[j] / rho[j];
                     row.e += xij * (v * 0.5 * (ki.dw_dr(r) + kj.dw_dr(r)) / r);
                     row.s += v * w;
                 }
                 row.pairs.push((j as u32, w));
             }
-            if mask[i] {
+            if candidate[i] {
                 for &b in bnb.of(i) {
                     let b = b as usize;
                     let xib = domain.separation(x[i], boundary.x[b]);
@@ -187,6 +162,16 @@ pub(crate) fn correct<K: Kernel>(
             row
         })
         .collect_into_vec(&mut sc.rows);
+    // Corrected: the candidates whose neighbourhood is full (Shepard sum `S_i` plus the self
+    // term).
+    for (&i, row) in sc.touched.iter().zip(&sc.rows) {
+        let i = i as usize;
+        if sc.mask[i] {
+            let self_term = mass[i] / rho[i] * k[layer[i].index()].w_zero();
+            sc.mask[i] = self_term + row.s >= FULL_NEIGHBOURHOOD;
+        }
+    }
+    let mask = &sc.mask;
     // Jacobi sweeps from a = 0, on the corrected particles.
     sc.a.clear();
     sc.a.resize(n, Vec3::ZERO);
@@ -225,10 +210,14 @@ pub(crate) fn correct<K: Kernel>(
         .map(|(&i, row)| {
             let i = i as usize;
             let qi = q(i);
-            let mut f = row.pairs.iter().fold(Vec3::ZERO, |f, &(j, w)| {
-                let j = j as usize;
-                f + (a[i] - a[j]) * (mass[j] * (qi + q(j)) * w)
-            });
+            let mut f = row
+                .pairs
+                .iter()
+                .filter(|(j, _)| mask[i] || mask[*j as usize])
+                .fold(Vec3::ZERO, |f, &(j, w)| {
+                    let j = j as usize;
+                    f + (a[i] - a[j]) * (mass[j] * (qi + q(j)) * w)
+                });
             if mask[i] {
                 // Adami: `-psi (q_i + p_b/rho0^2) G_ib`; Akinci: `-psi q_i G_ib`.
                 let ki = &k[layer[i].index()];

@@ -484,8 +484,8 @@ impl Simulation {
     /// lists of radius `support + skin` are built when some pair of particles that could be
     /// neighbours has moved a skin relative to each other since the last build
     /// ([`RelativeDisplacement`]; not when one particle has moved half the skin: a collapsing
-    /// column carries its neighbours along), and every step filters them to the exact lists of radius
-    /// `support`, so every pass sees the pairs it would see without a skin. The filter copies
+    /// column carries its neighbours along), and every step filters them to the exact lists
+    /// of radius `support`, so every pass sees the pairs it would see without a skin. The filter copies
     /// the pairs closer than `support - skin` at the build (they cannot have left) and tests
     /// the others: ~0.6 x the neighbours at a skin of 0.1 of the support instead of the
     /// stencil's ~6 x. The store is re-sorted at
