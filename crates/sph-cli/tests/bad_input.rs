@@ -55,6 +55,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
             "fluid.neighbor_skin = 2",
         ),
         (
+            "shifting free-surface threshold at the bulk value",
+            r("spacing = 0.02", "spacing = 0.02\nshifting = 2.0\nshifting_surface = 3.0"),
+            "fluid.shifting_surface = 3",
+        ),
+        (
             "zero spacing",
             r("spacing = 0.02", "spacing = 0.0"),
             "fluid.spacing = 0",

@@ -22,9 +22,14 @@
 //! density likewise, `rho_i += dr_i . sum_j V_j (rho_j - rho_i) grad W_ij`. With summation
 //! density the next density pass sees the new positions.
 //!
-//! For flows without a free surface (periodic or closed boxes): at a free surface the
-//! concentration gradient points into the fluid and the shift would push the surface
-//! particles outwards (Lind et al. §3.3 shift only tangentially there; that is not built).
+//! **Free surfaces.** At a free surface the truncated kernel makes `grad C` point into the
+//! fluid, and the shift would push the surface particles outwards (Lind et al. §3.3 restrict it
+//! there). A particle whose divergence of position `div r_i = -sum_j V_j x_ij . grad W_ij`
+//! (3 in the bulk of a 3-D fluid, walls included; about half that on a flat surface) is below
+//! [`ShiftingConfig::free_surface_divergence`] is not shifted: the free-surface threshold of
+//! the DualSPHysics shifting (2.75 in 3-D), so the surface layer and the layer under it keep
+//! their positions while the bulk, walls included, is regularised.
+//!
 //! Install it before any pass that splits or merges (a step whose lists a pass before it has
 //! invalidated is not shifted).
 
@@ -53,20 +58,26 @@ pub struct ShiftingConfig {
     pub coefficient: Real,
     /// The largest shift in one step, in spacings of the particle's layer.
     pub max_shift: Real,
+    /// Particles with a divergence of position `div r` below this are at a free surface and
+    /// are not shifted (`[0, 3)`; 0 shifts every particle).
+    pub free_surface_divergence: Real,
 }
 
 impl Default for ShiftingConfig {
-    /// `A = 2` (Lind et al.), shifts of at most 0.1 spacing per step.
+    /// `A = 2` (Lind et al.), shifts of at most 0.1 spacing per step, none where
+    /// `div r < 2.75` (the free surface).
     fn default() -> Self {
         Self {
             coefficient: 2.0,
             max_shift: 0.1,
+            free_surface_divergence: 2.75,
         }
     }
 }
 
 impl ShiftingConfig {
-    /// Checks the fields: `coefficient` in `(0, 10]`, `max_shift` in `(0, 0.5]`.
+    /// Checks the fields: `coefficient` in `(0, 10]`, `max_shift` in `(0, 0.5]`,
+    /// `free_surface_divergence` in `[0, 3)`.
     pub fn validate(&self) -> Result<(), ParamError> {
         if !(self.coefficient > 0.0 && self.coefficient <= 10.0) {
             return Err(ParamError::new(
@@ -80,6 +91,14 @@ impl ShiftingConfig {
                 "shifting.max_shift",
                 self.max_shift,
                 "must be in (0, 0.5] spacings",
+            ));
+        }
+        let t = self.free_surface_divergence;
+        if !(0.0..3.0).contains(&t) {
+            return Err(ParamError::new(
+                "shifting.free_surface_divergence",
+                t,
+                "must be in [0, 3) (div r is 3 in the bulk of a 3-D fluid; DualSPHysics uses 2.75)",
             ));
         }
         Ok(())
@@ -127,6 +146,9 @@ impl Pass for ShiftingPass {
                     let l = p.layer[i].index();
                     let grads = Gradients::of(i, &k, w_s[l], domain, nb.of(i), bnb.of(i), ctx.boundary, p);
                     let h = 0.5 * layers.support[l];
+                    if grads.divergence < self.config.free_surface_divergence {
+                        return (Vec3::ZERO, Vec3::ZERO, 0.0);
+                    }
                     let d = self.config.coefficient * h * p.v[i].length() * ctx.dt;
                     let mut dr = grads.concentration * -d;
                     let cap = self.config.max_shift * layers.spacing[l];
@@ -164,9 +186,11 @@ impl VelocityGradient {
     }
 }
 
-/// The sums of particle `i`: concentration, velocity and density gradients.
+/// The sums of particle `i`: concentration, velocity and density gradients, and the
+/// divergence of position.
 struct Gradients {
     concentration: Vec3,
+    divergence: Real,
     velocity: VelocityGradient,
     density: Vec3,
 }
@@ -184,7 +208,7 @@ impl Gradients {
         p: &Particles,
     ) -> Self {
         let (xi, li) = (p.x[i], p.layer[i].index());
-        let pair = |xj: Vec3, lj: usize| -> Option<(Vec3, Real)> {
+        let pair = |xj: Vec3, lj: usize| -> Option<(Vec3, Vec3, Real)> {
             let d = domain.separation(xi, xj);
             let r = d.length();
             let h = k[li].support().max(k[lj].support());
@@ -193,17 +217,19 @@ impl Gradients {
             }
             let grad = (k[li].grad(d, r) + k[lj].grad(d, r)) * 0.5;
             let w = 0.5 * (k[li].w(r) + k[lj].w(r));
-            Some((grad, w))
+            Some((d, grad, w))
         };
         let tensile = |w: Real| 1.0 + TENSILE_R * (w / w_s).powi(4);
         let mut c = Vec3::ZERO;
         let mut gv = VelocityGradient::default();
         let mut grho = Vec3::ZERO;
+        let mut div = 0.0;
         for &j in fluid {
             let j = j as usize;
-            if let Some((g, w)) = pair(p.x[j], p.layer[j].index()) {
+            if let Some((d, g, w)) = pair(p.x[j], p.layer[j].index()) {
                 let vj = p.mass[j] / p.density[j];
                 c += g * (vj * tensile(w));
+                div -= vj * d.dot(g);
                 let dv = (p.v[j] - p.v[i]) * vj;
                 for (row, dvk) in gv.0.iter_mut().zip([dv.x, dv.y, dv.z]) {
                     *row += g * dvk;
@@ -213,12 +239,14 @@ impl Gradients {
         }
         for &b in walls {
             let b = b as usize;
-            if let Some((g, w)) = pair(boundary.x[b], li) {
+            if let Some((d, g, w)) = pair(boundary.x[b], li) {
                 c += g * (boundary.volume[b] * tensile(w));
+                div -= boundary.volume[b] * d.dot(g);
             }
         }
         Self {
             concentration: c,
+            divergence: div,
             velocity: gv,
             density: grho,
         }

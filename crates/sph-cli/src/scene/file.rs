@@ -201,6 +201,9 @@ pub struct FluidFile {
     /// Particle shifting coefficient `A` of Lind et al. 2012 ([`sph_core::shifting`]; absent:
     /// no shifting).
     pub shifting: Option<f64>,
+    /// Divergence of position below which a particle counts as free surface and is not shifted
+    /// (default 2.75; [`sph_core::shifting::ShiftingConfig::free_surface_divergence`]).
+    pub shifting_surface: Option<f64>,
     /// Body acceleration (m/s^2, default `[0, 0, -9.81]`).
     pub gravity: Option<Vec3File>,
     /// `[[fluid.box]]`.

@@ -252,8 +252,15 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         0.0,
         Range::NON_NEGATIVE,
     );
+    let shifting_surface = c.opt(
+        "fluid.shifting_surface",
+        f.shifting_surface,
+        ShiftingConfig::default().free_surface_divergence,
+        Range::new(0.0, 3.0, false, true),
+    );
     let shifting = f.shifting.map(|a| ShiftingConfig {
         coefficient: c.range("fluid.shifting", a, Range::new(0.0, 10.0, true, false)),
+        free_surface_divergence: shifting_surface,
         ..ShiftingConfig::default()
     });
     let energy_gain = c.opt(

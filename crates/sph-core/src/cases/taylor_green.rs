@@ -50,6 +50,8 @@ pub const SUPPORT_FACTOR: Real = 4.0;
 pub const SHIFTING: ShiftingConfig = ShiftingConfig {
     coefficient: 4.0,
     max_shift: 0.1,
+    // A periodic box has no free surface.
+    free_surface_divergence: 0.0,
 };
 
 /// Parameters with `across` particles over `L`: water density, `mu = rho0 U L / Re`,
