@@ -56,7 +56,10 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ),
         (
             "shifting free-surface threshold at the bulk value",
-            r("spacing = 0.02", "spacing = 0.02\nshifting = 2.0\nshifting_surface = 3.0"),
+            r(
+                "spacing = 0.02",
+                "spacing = 0.02\nshifting = 2.0\nshifting_surface = 3.0",
+            ),
             "fluid.shifting_surface = 3",
         ),
         (

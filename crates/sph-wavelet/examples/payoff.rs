@@ -2,9 +2,10 @@
 //! adaptive run whose Small particles have the resolution of a uniform fine run should get
 //! the surge front within 1.5 x the fine run's error in at most half its wall time.
 //!
-//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max] [energy]`
+//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max] [energy] [interval]`
 //! (default 10 Large particles across the column, `T = t sqrt(2g/a) <= 3`; `energy` 0 splits
-//! by the distance to the surface only, 1 (default) also above the 90th energy percentile).
+//! by the distance to the surface only, 1 (default) also above the 90th energy percentile;
+//! `interval`: evaluate the criteria and refine every this many steps, default 1).
 //!
 //! - coarse: Large only, spacing `s_L = a / across`;
 //! - fine: uniform at the Small spacing `s_L / cbrt(n)`; with `n = 8` children per split
@@ -85,7 +86,8 @@ fn main() {
         &reference,
     ));
     let by_energy = args.get(2).is_none_or(|e| *e != 0.0);
-    let sim = martin_moyce_adaptive(coarse, by_energy).expect("valid adaptivity");
+    let interval = args.get(3).copied().unwrap_or(1.0) as u32;
+    let sim = martin_moyce_adaptive(coarse, by_energy, interval).expect("valid adaptivity");
     rows.push(run("adaptive", sim, t_max, &reference));
     println!(
         "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads",

@@ -132,7 +132,10 @@ pub struct AdaptivityConfig {
     pub merge_weighting: MergeWeighting,
     /// Steps a particle created by a split or merge waits before another event (default 20).
     pub min_age: u32,
-    /// Evaluate the criteria and refine every this many steps (default 1, >= 1).
+    /// Evaluate the criteria and refine every this many steps (default 4, >= 1). Measured
+    /// (`sph bench table2`, 118,638 particles, 2 threads): the adaptive step costs 1.70 x a
+    /// plain one at 1 and 1.19 x at 4; the adaptive Martin & Moyce front error (16 Large
+    /// across, `payoff` example) 4.67 % at 1 and 4.86 % at 4.
     pub interval: u32,
     /// Steps `K >= 1` over which an event hands the mass from the old particles to the new
     /// ones (temporal blending, Orthmann & Kolb 2012; [`sph_core::refine::Blend`]); 1 is the
@@ -185,7 +188,7 @@ impl Default for AdaptivityConfig {
             split_radius: 0.8,
             merge_weighting: MergeWeighting::default(),
             min_age: 20,
-            interval: 1,
+            interval: 4,
             blend_steps: 20,
             merge_whole_neighborhood: true,
             seed: 0,

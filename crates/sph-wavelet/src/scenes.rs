@@ -75,10 +75,11 @@ pub fn martin_moyce_scene(p: SimParams, boundary_spacing: Real) -> Simulation {
 /// The adaptive run of the trio: starts from `coarse` all Large with walls sampled at the
 /// Small spacing, splits within `2 s_L` of the surface (§4.3, geometric criterion) or, if
 /// `by_energy`, above the 90th percentile of wavelet energy (eqs 9-11), merges deeper than
-/// `4 s_L`.
+/// `4 s_L`; the criteria are evaluated every `interval` steps.
 pub fn martin_moyce_adaptive(
     coarse: SimParams,
     by_energy: bool,
+    interval: u32,
 ) -> Result<Simulation, ConfigError> {
     let s_l = coarse.spacing;
     let s_s = coarse.layers().spacing[1];
@@ -86,6 +87,7 @@ pub fn martin_moyce_adaptive(
     let mut config = AdaptivityConfig {
         dist_split: 2.0 * s_l,
         dist_merge: 4.0 * s_l,
+        interval,
         ..AdaptivityConfig::default()
     };
     if !by_energy {

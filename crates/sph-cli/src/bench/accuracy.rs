@@ -338,7 +338,7 @@ pub fn run(
                     martin_moyce_scene(fine_p, s)
                 }
                 Sizes::Adaptive => {
-                    martin_moyce_adaptive(coarse, true).map_err(|e| BenchError::Unstable {
+                    martin_moyce_adaptive(coarse, true, 1).map_err(|e| BenchError::Unstable {
                         configuration: config.name(),
                         error: e.to_string(),
                     })?

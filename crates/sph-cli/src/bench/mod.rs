@@ -92,6 +92,12 @@ pub struct Table2Args {
     /// skin are rarely rebuilt.
     #[arg(long)]
     pub neighbor_skin: Option<f64>,
+    /// The adaptive step evaluates the criteria and refines every this many steps
+    /// (`adaptivity.interval`, default the scene default); the timed steps are rounded up to a multiple of it, so every
+    /// column is a mean over whole intervals.
+    #[arg(long, default_value_t = sph_wavelet::AdaptivityConfig::default().interval,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub interval: u32,
 }
 
 /// Runs `sph bench accuracy`: prints each row as it is measured, then writes the files.
@@ -193,18 +199,17 @@ pub fn table2(a: &Table2Args) -> Result<(), BenchError> {
     if a.full {
         sizes.push(960_000);
     }
-    let steps = if a.quick { 5 } else { a.steps as usize };
+    let steps = if a.quick { 5 } else { a.steps as usize }.next_multiple_of(a.interval as usize);
     let mut runs: Vec<table2::Timing> = Vec::new();
     // Repeats interleaved, so slow phases of other load hit every configuration alike.
     for _ in 0..a.repeat {
         for &n in &sizes {
             for threads in [1, 2] {
-                let t = table2::measure(n, threads, 3, steps, a.neighbor_skin).map_err(|e| {
-                    BenchError::Unstable {
+                let t = table2::measure(n, threads, 3, steps, a.neighbor_skin, a.interval)
+                    .map_err(|e| BenchError::Unstable {
                         configuration: format!("table2 {n} particles, {threads} threads"),
                         error: e,
-                    }
-                })?;
+                    })?;
                 eprintln!("{t:?}");
                 runs.push(t);
             }

@@ -9,7 +9,7 @@
 //! passes alone. Per-pass times are `Simulation::timings`.
 
 use sph_core::Simulation;
-use sph_wavelet::refine::install;
+use sph_wavelet::refine::{AdaptivityConfig, install};
 use sph_wavelet::scenes::{
     SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, WAVELET_PASS, dam_break_column, no_event_config,
 };
@@ -67,13 +67,14 @@ fn pass_ms(sim: &Simulation, names: &[&str], steps: usize) -> f64 {
 }
 
 /// Measures one size on a rayon pool of `threads` threads, with the neighbour skin `skin`
-/// (`None`: the solver's default).
+/// (`None`: the solver's default) and the criteria evaluated every `interval` steps.
 pub fn measure(
     n: usize,
     threads: usize,
     warmup: usize,
     steps: usize,
     skin: Option<f64>,
+    interval: u32,
 ) -> Result<Timing, String> {
     let build = || {
         let mut sim = dam_break_column(n);
@@ -90,7 +91,11 @@ pub fn measure(
         let mut plain = build()?;
         let normal = time_steps(&mut plain, warmup, steps)?;
         let mut adaptive = build()?;
-        install(&mut adaptive, no_event_config()).map_err(|e| e.to_string())?;
+        let config = AdaptivityConfig {
+            interval,
+            ..no_event_config()
+        };
+        install(&mut adaptive, config).map_err(|e| e.to_string())?;
         let adaptive_s = time_steps(&mut adaptive, warmup, steps)?;
         Ok(Timing {
             particles: plain.particles().len(),
