@@ -452,7 +452,8 @@ impl Simulation {
             .map(|r| r * (1.0 + self.params.max_compression))
             .collect();
         let density = &self.particles.density;
-        let of = material_index(self.materials.multi, &self.particles.material);
+        let (table, material) = (&self.materials, &self.particles.material);
+        let of = |i: usize| table.index(material, i);
         match (0..density.len())
             .into_par_iter()
             .position_first(|i| density[i] > rho_max[of(i)])
@@ -813,9 +814,8 @@ impl Simulation {
         self.step += 1;
         let n = self.particles.len();
         let rho = &self.particles.density;
-        let of = material_index(self.materials.multi, &self.particles.material);
-        let rest = &self.materials.rest_density;
-        let rho0 = |i: usize| rest[of(i)];
+        let (table, material) = (&self.materials, &self.particles.material);
+        let rho0 = |i: usize| table.rest_density[table.index(material, i)];
         let mean_density_error = if n == 0 {
             0.0
         } else {
@@ -843,11 +843,6 @@ impl Simulation {
         }
         Ok(last)
     }
-}
-
-/// Index into the material table of particle `i`: its material, or 0 in a single-fluid scene.
-fn material_index(multi: bool, material: &[u16]) -> impl Fn(usize) -> usize + Sync + '_ {
-    move |i| if multi { material[i] as usize } else { 0 }
 }
 
 /// Radius class of particle `i` from the layer column.

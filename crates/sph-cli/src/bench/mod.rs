@@ -93,8 +93,8 @@ pub struct Table2Args {
     #[arg(long)]
     pub neighbor_skin: Option<f64>,
     /// The adaptive step evaluates the criteria and refines every this many steps
-    /// (`adaptivity.interval`, default the scene default); the timed steps are rounded up to a multiple of it, so every
-    /// column is a mean over whole intervals.
+    /// (`adaptivity.interval`; default: the library's). The timed steps are rounded up to a
+    /// multiple of it, so every column is a mean over whole intervals.
     #[arg(long, default_value_t = sph_wavelet::AdaptivityConfig::default().interval,
           value_parser = clap::value_parser!(u32).range(1..))]
     pub interval: u32,
