@@ -88,3 +88,43 @@ fn cfl_violation_leaves_the_state_untouched() {
     assert_eq!(sim.time(), t);
     assert_finite_state(&sim, "after a CFL violation");
 }
+
+/// A continuity density (`DensityMethod::CONTINUITY`) that falls through zero is reported as
+/// `NonPositiveDensity`, naming the first such particle in store order, not carried on as a
+/// negative density (whose pressure and `1 / rho` terms mean nothing). The top particle of
+/// the column is given a density of `1e-6 rho0` and 1 m/s upwards, away from its
+/// neighbours: the continuity equation (its volume `m / rho` in its neighbours' sums is then
+/// a million times too large) drives it or a neighbour below zero within a step, which a
+/// summation density (eq 4, always at least `m_i W(0)`) cannot do.
+#[test]
+fn collapsed_continuity_density_is_reported() {
+    let mut p = DamBreak::params(10, KernelKind::default());
+    p.density_method = sph_core::DensityMethod::CONTINUITY;
+    let rho0 = p.fluid.rest_density;
+    let mut sim = DamBreak::build(p);
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    let z = &sim.particles().x;
+    let top = (0..z.len())
+        .max_by(|&a, &b| z[a].z.total_cmp(&z[b].z))
+        .unwrap();
+    sim.particles_mut().density[top] = 1e-6 * rho0;
+    sim.particles_mut().v[top] = Vec3::new(0.0, 0.0, 1.0);
+    let e = sim.step().expect_err("a collapsed density fails the step");
+    println!("{e}");
+    let StepError::NonPositiveDensity {
+        id, density, rest, ..
+    } = e
+    else {
+        panic!("expected NonPositiveDensity, got {e:?}");
+    };
+    assert_eq!(failed_step(&e), 6, "{e}");
+    assert_eq!(sim.step_count(), 5, "a failed step is not counted");
+    let p = sim.particles();
+    let first = p.density.iter().position(|&r| r <= 0.0);
+    assert_eq!(first.map(|i| p.id[i]), Some(id), "the first in store order");
+    assert!(density <= 0.0 && rest == rho0, "{density} {rest}");
+    // Not written out as a flow: every step after it fails too.
+    assert!(sim.step().is_err());
+}

@@ -63,6 +63,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
             "fluid.shifting_surface = 3",
         ),
         (
+            "shifting free-surface threshold without shifting",
+            r("spacing = 0.02", "spacing = 0.02\nshifting_surface = 2.5"),
+            "fluid.shifting_surface = 2.5: is used only with particle shifting",
+        ),
+        (
             "zero spacing",
             r("spacing = 0.02", "spacing = 0.0"),
             "fluid.spacing = 0",

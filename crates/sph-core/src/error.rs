@@ -73,6 +73,25 @@ pub enum StepError {
         /// Simulated time (s).
         time: Real,
     },
+    /// A particle's density fell to zero or below. Summation density (eq 4) cannot, so this is
+    /// the evolved density of [`crate::DensityMethod`]'s continuity form: the particle left
+    /// its neighbours (or a wall) faster than one step resolves, and its pressure and every
+    /// force that divides by its density are meaningless from here on.
+    #[error(
+        "particle {id} has density {density:.4e} kg/m^3 (must stay > 0; rest density {rest} kg/m^3) in step {step} (t = {time} s): the continuity density collapsed, the particle separated from its neighbours or a wall faster than the time step resolves (reduce the time step or CFL number; a particle escaping through a wall also ends here)"
+    )]
+    NonPositiveDensity {
+        /// The first such particle in store order.
+        id: ParticleId,
+        /// Its density (kg/m^3).
+        density: Real,
+        /// Its material's rest density (kg/m^3).
+        rest: Real,
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: Real,
+    },
     /// A particle moved faster than the numerical speed of sound: the weakly compressible
     /// model no longer holds, and the run has blown up.
     #[error(
@@ -158,6 +177,7 @@ impl StepError {
             StepError::NonFinite { step, .. }
             | StepError::CflViolation { step, .. }
             | StepError::Overcompressed { step, .. }
+            | StepError::NonPositiveDensity { step, .. }
             | StepError::SupersonicParticle { step, .. }
             | StepError::UnknownMaterial { step, .. }
             | StepError::EnergyGain { step, .. }

@@ -445,7 +445,9 @@ impl Simulation {
         }
     }
 
-    /// Every particle's density against `rho0 (1 + max_compression)` of its own material.
+    /// Every particle's density against `rho0 (1 + max_compression)` of its own material, and
+    /// against 0 ([`StepError::NonPositiveDensity`]); the first failing particle in store
+    /// order is reported, whatever the thread count.
     fn check_compression(&self) -> Result<(), StepError> {
         let rest = &self.materials.rest_density;
         let rho_max: Vec<Real> = (rest.iter())
@@ -454,19 +456,30 @@ impl Simulation {
         let density = &self.particles.density;
         let (table, material) = (&self.materials, &self.particles.material);
         let of = |i: usize| table.index(material, i);
-        match (0..density.len())
+        let Some(i) = (0..density.len())
             .into_par_iter()
-            .position_first(|i| density[i] > rho_max[of(i)])
-        {
-            None => Ok(()),
-            Some(i) => Err(StepError::Overcompressed {
-                id: self.particles.id[i],
-                compression: density[i] / rest[of(i)] - 1.0,
+            .position_first(|i| density[i] > rho_max[of(i)] || density[i] <= 0.0)
+        else {
+            return Ok(());
+        };
+        let (id, step, time, rest) = (self.particles.id[i], self.step + 1, self.time, rest[of(i)]);
+        Err(if density[i] <= 0.0 {
+            StepError::NonPositiveDensity {
+                id,
+                density: density[i],
+                rest,
+                step,
+                time,
+            }
+        } else {
+            StepError::Overcompressed {
+                id,
+                compression: density[i] / rest - 1.0,
                 limit: self.params.max_compression,
-                step: self.step + 1,
-                time: self.time,
-            }),
-        }
+                step,
+                time,
+            }
+        })
     }
 
     /// Whether the lists must be rebuilt: no Verlet lists, other particles, or some pair of

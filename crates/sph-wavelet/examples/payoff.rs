@@ -19,7 +19,9 @@
 use sph_core::cases::martin_moyce::{REFERENCE, surge_error, surge_history};
 use sph_core::cases::{REFDATA_DIR, Table};
 use sph_core::{Real, Simulation};
-use sph_wavelet::scenes::{martin_moyce_adaptive, martin_moyce_coarse_fine, martin_moyce_scene};
+use sph_wavelet::scenes::{
+    martin_moyce_adaptive, martin_moyce_adaptivity, martin_moyce_coarse_fine, martin_moyce_scene,
+};
 
 struct Row {
     name: &'static str,
@@ -87,7 +89,8 @@ fn main() {
     ));
     let by_energy = args.get(2).is_none_or(|e| *e != 0.0);
     let interval = args.get(3).copied().unwrap_or(1.0) as u32;
-    let sim = martin_moyce_adaptive(coarse, by_energy, interval).expect("valid adaptivity");
+    let config = martin_moyce_adaptivity(s_l, by_energy, interval);
+    let sim = martin_moyce_adaptive(coarse, config).expect("valid adaptivity");
     rows.push(run("adaptive", sim, t_max, &reference));
     println!(
         "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads",

@@ -43,6 +43,20 @@
 //! particles of different materials never merge); a particle that
 //! cannot complete a group of `n` stays Small, so every Large particle has the nominal mass.
 //! The loop is sequential over the candidates only, and nothing in it depends on threads.
+//!
+//! **Walls** (`near_wall_events`, default off): a particle with a wall particle within its own
+//! support (its wall list: `h_L` for a Large one, `h_S` for a Small one) neither splits nor
+//! merges; it keeps its layer until the flow carries it away from the wall. An event beside a
+//! wall puts particles where the wall cuts the support: children squeezed in front of the
+//! wall (`keep_children_off_walls`), a merged particle at the centre of a group the wall
+//! truncates. With the continuity density these carry over (nothing sees the packing), and
+//! beside the floor, where the pressure is highest, the fluid then went into the walls.
+//! Measured with the wall check (half a Large spacing), criteria every 4 steps, failure time
+//! before / with the rule: adaptive Martin & Moyce (`scenes::martin_moyce_adaptive`),
+//! distance criterion only, 8 Large across 0.043 / 0.293 s, 16 across 0.024 / 0.165 s; with
+//! the energy criterion too, 16 across 0.056 s / none before 0.176 s (the payoff compares
+//! fronts up to `T = 3`, t = 0.162 s); `scenes/dam_break_adaptive.toml` 0.431 / 0.503 s.
+//! Forbidding merges only beside walls: 8 across 0.128 s; no merges anywhere: 0.706 s.
 
 use crate::criterion::{
     DISTANCE_COLUMN, ENERGY_COLUMN, INTERFACE_COLUMN, Neighborhood, SURFACE_COLUMN,
@@ -144,6 +158,9 @@ pub struct AdaptivityConfig {
     /// Merge a Small particle only when every Small neighbour within `h_L` may merge too
     /// (default true).
     pub merge_whole_neighborhood: bool,
+    /// Split and merge also particles with a wall particle within their support (default
+    /// false: such a particle keeps its layer; see the module docs, "Walls").
+    pub near_wall_events: bool,
     /// Seed of the child placement (default 0).
     pub seed: u64,
     /// Refinement at material interfaces (default `None`: off).
@@ -191,6 +208,7 @@ impl Default for AdaptivityConfig {
             interval: 4,
             blend_steps: 20,
             merge_whole_neighborhood: true,
+            near_wall_events: false,
             seed: 0,
             interface: None,
         }
@@ -590,11 +608,14 @@ pub fn decide(
     });
     let interface_split = |i: usize| chi.is_some_and(|(t, c)| c[i] > t.split);
     let interface_calm = |i: usize| chi.is_none_or(|(t, c)| c[i] <= t.merge);
+    // A wall particle within the particle's own support (its wall list).
+    let near_wall = |i: usize| nb.boundary.is_some_and(|(_, bl)| !bl.of(i).is_empty());
     let splits: Vec<usize> = (0..p.len())
         .filter(|&i| {
             p.layer[i] == Layer::Large
                 && old(i)
                 && (energy[i] > es || dist[i] < config.dist_split || interface_split(i))
+                && (config.near_wall_events || !near_wall(i))
         })
         .collect();
     let mergeable: Vec<bool> = (0..p.len())
@@ -604,6 +625,7 @@ pub fn decide(
                 && energy[i] < em
                 && dist[i] > config.dist_merge
                 && interface_calm(i)
+                && (config.near_wall_events || !near_wall(i))
         })
         .collect();
     // Whole neighbourhood (within h_L): a Small particle merges only where every Small

@@ -4,7 +4,8 @@
 use crate::refine::{AdaptivityConfig, ConfigError, EnergyThreshold, install};
 use sph_core::cases::martin_moyce::{martin_moyce, martin_moyce_builder};
 use sph_core::{
-    Domain, FluidBlock, Layer, Real, SimParams, Simulation, SimulationBuilder, Solid, Vec3,
+    Domain, FluidBlock, Layer, Real, RunChecks, SimParams, Simulation, SimulationBuilder, Solid,
+    Vec3,
 };
 
 /// A dam-break column of about `n` Large particles at spacing 0.01 m (aspect 1 : 1 : 2) at
@@ -64,26 +65,32 @@ pub fn martin_moyce_coarse_fine(across: usize) -> (SimParams, SimParams) {
     (coarse, fine)
 }
 
-/// The Martin & Moyce scene of `p` with walls sampled at `boundary_spacing`.
+/// The Martin & Moyce scene of `p` with walls sampled at `boundary_spacing`, with the wall
+/// check the CLI runs by default ([`WALL_PENETRATION`]): a run whose walls do not hold fails
+/// with [`sph_core::StepError::WallPenetration`] instead of measuring a front that leaked.
 pub fn martin_moyce_scene(p: SimParams, boundary_spacing: Real) -> Simulation {
-    martin_moyce_builder(p, MM_TANK)
+    let mut sim = martin_moyce_builder(p, MM_TANK)
         .boundary_spacing(boundary_spacing)
         .build()
-        .expect("Martin & Moyce scene builds")
+        .expect("Martin & Moyce scene builds");
+    sim.set_checks(RunChecks {
+        wall_penetration: Some(WALL_PENETRATION),
+        ..RunChecks::default()
+    })
+    .expect("a valid wall check");
+    sim
 }
 
-/// The adaptive run of the trio: starts from `coarse` all Large with walls sampled at the
-/// Small spacing, splits within `2 s_L` of the surface (§4.3, geometric criterion) or, if
-/// `by_energy`, above the 90th percentile of wavelet energy (eqs 9-11), merges deeper than
-/// `4 s_L`; the criteria are evaluated every `interval` steps.
-pub fn martin_moyce_adaptive(
-    coarse: SimParams,
-    by_energy: bool,
-    interval: u32,
-) -> Result<Simulation, ConfigError> {
-    let s_l = coarse.spacing;
-    let s_s = coarse.layers().spacing[1];
-    let mut sim = martin_moyce_scene(coarse, s_s);
+/// The deepest a particle of the Martin & Moyce scenes may go into a wall, a fraction of
+/// the Large spacing: half, where the first wall layer sits (the `sph` CLI's default,
+/// `checks.wall_penetration`).
+pub const WALL_PENETRATION: Real = 0.5;
+
+/// The adaptivity of the trio's adaptive run at Large spacing `s_l`: splits within `2 s_L` of
+/// the surface (§4.3, geometric criterion) or, if `by_energy`, above the 90th percentile of
+/// wavelet energy (eqs 9-11), merges deeper than `4 s_L`; the criteria are evaluated every
+/// `interval` steps; everything else (the near-wall rule included) the library's default.
+pub fn martin_moyce_adaptivity(s_l: Real, by_energy: bool, interval: u32) -> AdaptivityConfig {
     let mut config = AdaptivityConfig {
         dist_split: 2.0 * s_l,
         dist_merge: 4.0 * s_l,
@@ -94,6 +101,17 @@ pub fn martin_moyce_adaptive(
         config.energy_split = EnergyThreshold::Absolute(1e30);
         config.energy_merge = EnergyThreshold::Absolute(1e29);
     }
+    config
+}
+
+/// The adaptive run of the trio: starts from `coarse` all Large with walls sampled at the
+/// Small spacing, refined by `config` (e.g. [`martin_moyce_adaptivity`]).
+pub fn martin_moyce_adaptive(
+    coarse: SimParams,
+    config: AdaptivityConfig,
+) -> Result<Simulation, ConfigError> {
+    let s_s = coarse.layers().spacing[1];
+    let mut sim = martin_moyce_scene(coarse, s_s);
     install(&mut sim, config)?;
     Ok(sim)
 }

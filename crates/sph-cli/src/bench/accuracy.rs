@@ -18,7 +18,10 @@ use super::BenchError;
 use super::plot::Point;
 use sph_core::cases::{Table, hydrostatic, martin_moyce, taylor_green};
 use sph_core::{KernelKind, Real, SimParams, Simulation, TimeStepping};
-use sph_wavelet::scenes::{martin_moyce_adaptive, martin_moyce_coarse_fine, martin_moyce_scene};
+use sph_wavelet::refine::AdaptivityConfig;
+use sph_wavelet::scenes::{
+    martin_moyce_adaptive, martin_moyce_adaptivity, martin_moyce_coarse_fine, martin_moyce_scene,
+};
 use std::path::Path;
 use std::time::Instant;
 
@@ -238,6 +241,20 @@ pub fn matrix(quick: bool) -> Vec<Config> {
     m
 }
 
+/// The adaptivity of the adaptive Martin & Moyce row at Large spacing `s_l`: the
+/// configuration its numbers have been measured with since issue #4, criteria every step
+/// (`interval = 1`) and events beside walls allowed (`near_wall_events = true`), where the
+/// library now defaults to 4 and false. Measured in the quick matrix (6 Large across, wall
+/// check on, front difference to the fine run for `T <= 3`): this configuration 4.83 % and its
+/// walls hold; with the library's near-wall rule 11.46 % (the rule keeps the surge's floor
+/// row Large), against 5.89 % for the coarse run.
+fn bench_adaptivity(s_l: Real) -> AdaptivityConfig {
+    AdaptivityConfig {
+        near_wall_events: true,
+        ..martin_moyce_adaptivity(s_l, true, 1)
+    }
+}
+
 /// Applies the kernel and the time-step control; `v_ref` is the case's reference speed.
 fn configure(mut p: SimParams, config: &Config, v_ref: Real) -> SimParams {
     p.kernel = config.kernel;
@@ -338,7 +355,8 @@ pub fn run(
                     martin_moyce_scene(fine_p, s)
                 }
                 Sizes::Adaptive => {
-                    martin_moyce_adaptive(coarse, true, 1).map_err(|e| BenchError::Unstable {
+                    let adaptivity = bench_adaptivity(coarse.spacing);
+                    martin_moyce_adaptive(coarse, adaptivity).map_err(|e| BenchError::Unstable {
                         configuration: config.name(),
                         error: e.to_string(),
                     })?

@@ -43,6 +43,12 @@ impl Scene {
         for s in &self.solids {
             b = b.solid(s.solid);
         }
+        if self.adaptivity.is_some() {
+            // Walls at the finest spacing the run can reach: a Small particle then sees the
+            // wall lattice a uniform fine run sees (measured on dam_break_adaptive.toml: walls
+            // at the Large spacing fail their check at t = 0.503 s, at the Small one 0.650 s).
+            b = b.boundary_spacing(self.params.layers().spacing[1]);
+        }
         let mut sim = b.build().map_err(|e| self.build_error(e))?;
         self.shape_particles(&mut sim);
         Ok(sim)

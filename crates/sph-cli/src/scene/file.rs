@@ -440,6 +440,8 @@ pub struct AdaptivityFile {
     pub blend_steps: Option<u32>,
     /// Merge only when every Small neighbour may merge too (default true).
     pub merge_whole_neighborhood: Option<bool>,
+    /// Split and merge also particles whose support reaches a wall (default false).
+    pub near_wall_events: Option<bool>,
     /// Children per split (default 3).
     pub split_count: Option<u32>,
     /// Refine at material interfaces: the wavelet transform of the material indicator

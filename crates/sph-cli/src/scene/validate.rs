@@ -258,6 +258,13 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
         ShiftingConfig::default().free_surface_divergence,
         Range::new(0.0, 3.0, false, true),
     );
+    if let (None, Some(t)) = (f.shifting, f.shifting_surface) {
+        c.fail(
+            "fluid.shifting_surface",
+            t,
+            "is used only with particle shifting; set fluid.shifting too, or remove it",
+        );
+    }
     let shifting = f.shifting.map(|a| ShiftingConfig {
         coefficient: c.range("fluid.shifting", a, Range::new(0.0, 10.0, true, false)),
         free_surface_divergence: shifting_surface,
@@ -1025,6 +1032,7 @@ fn adaptivity_config(a: &AdaptivityFile, seed: u64) -> (AdaptivityConfig, u32) {
         merge_whole_neighborhood: a
             .merge_whole_neighborhood
             .unwrap_or(d.merge_whole_neighborhood),
+        near_wall_events: a.near_wall_events.unwrap_or(d.near_wall_events),
         seed,
         interface: a.interface.unwrap_or(false).then(|| {
             let t = InterfaceThresholds::default();
