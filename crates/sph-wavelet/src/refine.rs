@@ -148,8 +148,8 @@ pub struct AdaptivityConfig {
     pub min_age: u32,
     /// Evaluate the criteria and refine every this many steps (default 4, >= 1). Measured
     /// (`sph bench table2`, 118,638 particles, 2 threads): the adaptive step costs 1.70 x a
-    /// plain one at 1 and 1.19 x at 4; the adaptive Martin & Moyce front error (16 Large
-    /// across, `payoff` example) 4.67 % at 1 and 4.86 % at 4.
+    /// plain one at 1 and 1.19 x at 4; the adaptive Martin & Moyce front error (8 Large
+    /// across, `payoff` example) 3.29 % at 1 and 3.56 % at 4.
     pub interval: u32,
     /// Steps `K >= 1` over which an event hands the mass from the old particles to the new
     /// ones (temporal blending, Orthmann & Kolb 2012; [`sph_core::refine::Blend`]); 1 is the
