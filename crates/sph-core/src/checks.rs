@@ -85,9 +85,14 @@ pub struct RunChecks {
     /// Particles leaving the domain.
     pub leaving_domain: LeavingDomain,
     /// The deepest a fluid particle may go into a solid, a fraction of the (Large) spacing;
-    /// off when `None` (the default; the CLI's default is 0.5).
+    /// off when `None` (the default; the CLI's default is [`DEFAULT_WALL_PENETRATION`]).
     pub wall_penetration: Option<Real>,
 }
+
+/// The usual [`RunChecks::wall_penetration`]: half a spacing, where the first wall layer
+/// sits. Stable runs of the stress suite's dam break stay outside the walls (`penetration` in
+/// tests/stability/mod.rs, the same bound).
+pub const DEFAULT_WALL_PENETRATION: Real = 0.5;
 
 impl RunChecks {
     /// Checks the values against `params`: a positive finite tolerance and scale, and no

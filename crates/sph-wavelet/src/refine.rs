@@ -608,14 +608,16 @@ pub fn decide(
     });
     let interface_split = |i: usize| chi.is_some_and(|(t, c)| c[i] > t.split);
     let interface_calm = |i: usize| chi.is_none_or(|(t, c)| c[i] <= t.merge);
-    // A wall particle within the particle's own support (its wall list).
-    let near_wall = |i: usize| nb.boundary.is_some_and(|(_, bl)| !bl.of(i).is_empty());
+    // Whether the near-wall rule lets particle `i` take part in an event: always with
+    // `near_wall_events`, else only without a wall particle within its support (its list).
+    let wall_allows =
+        |i: usize| config.near_wall_events || nb.boundary.is_none_or(|(_, bl)| bl.of(i).is_empty());
     let splits: Vec<usize> = (0..p.len())
         .filter(|&i| {
             p.layer[i] == Layer::Large
                 && old(i)
                 && (energy[i] > es || dist[i] < config.dist_split || interface_split(i))
-                && (config.near_wall_events || !near_wall(i))
+                && wall_allows(i)
         })
         .collect();
     let mergeable: Vec<bool> = (0..p.len())
@@ -625,7 +627,7 @@ pub fn decide(
                 && energy[i] < em
                 && dist[i] > config.dist_merge
                 && interface_calm(i)
-                && (config.near_wall_events || !near_wall(i))
+                && wall_allows(i)
         })
         .collect();
     // Whole neighbourhood (within h_L): a Small particle merges only where every Small

@@ -3,6 +3,7 @@
 
 use crate::refine::{AdaptivityConfig, ConfigError, EnergyThreshold, install};
 use sph_core::cases::martin_moyce::{martin_moyce, martin_moyce_builder};
+use sph_core::checks::DEFAULT_WALL_PENETRATION;
 use sph_core::{
     Domain, FluidBlock, Layer, Real, RunChecks, SimParams, Simulation, SimulationBuilder, Solid,
     Vec3,
@@ -66,25 +67,21 @@ pub fn martin_moyce_coarse_fine(across: usize) -> (SimParams, SimParams) {
 }
 
 /// The Martin & Moyce scene of `p` with walls sampled at `boundary_spacing`, with the wall
-/// check the CLI runs by default ([`WALL_PENETRATION`]): a run whose walls do not hold fails
-/// with [`sph_core::StepError::WallPenetration`] instead of measuring a front that leaked.
+/// check the CLI runs by default ([`DEFAULT_WALL_PENETRATION`]): a run whose walls do not
+/// hold fails with [`sph_core::StepError::WallPenetration`] instead of measuring a front that
+/// leaked.
 pub fn martin_moyce_scene(p: SimParams, boundary_spacing: Real) -> Simulation {
     let mut sim = martin_moyce_builder(p, MM_TANK)
         .boundary_spacing(boundary_spacing)
         .build()
         .expect("Martin & Moyce scene builds");
     sim.set_checks(RunChecks {
-        wall_penetration: Some(WALL_PENETRATION),
+        wall_penetration: Some(DEFAULT_WALL_PENETRATION),
         ..RunChecks::default()
     })
     .expect("a valid wall check");
     sim
 }
-
-/// The deepest a particle of the Martin & Moyce scenes may go into a wall, a fraction of
-/// the Large spacing: half, where the first wall layer sits (the `sph` CLI's default,
-/// `checks.wall_penetration`).
-pub const WALL_PENETRATION: Real = 0.5;
 
 /// The adaptivity of the trio's adaptive run at Large spacing `s_l`: splits within `2 s_L` of
 /// the surface (§4.3, geometric criterion) or, if `by_energy`, above the 90th percentile of

@@ -279,7 +279,7 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     let wall_penetration = c.opt(
         "checks.wall_penetration",
         file.checks.wall_penetration,
-        DEFAULT_WALL_PENETRATION,
+        sph_core::checks::DEFAULT_WALL_PENETRATION,
         Range::closed(0.0, 100.0),
     );
     let gravity = c.vec("fluid.gravity", f.gravity.unwrap_or([0.0, 0.0, -9.81]));
@@ -808,11 +808,6 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
 /// it catches gain 2 % (an inviscid impact, in its first over-bound step) to 124 % (a jittered
 /// start on summation density, in step 1).
 const DEFAULT_ENERGY_GAIN: Real = 0.05;
-
-/// `checks.wall_penetration` by default: half a spacing, where the first wall layer sits.
-/// Stable runs of the stress suite's dam break stay outside the walls (`penetration` in
-/// tests/stability/mod.rs, the same bound).
-const DEFAULT_WALL_PENETRATION: Real = 0.5;
 
 /// `[checks]` onto [`RunChecks`]. The energy check is on by default except where it does not
 /// count every energy (surface tension's surface energy, the energy of splits and merges) or
