@@ -7,7 +7,7 @@
 //! pressure mirroring (`p_b = p_i`, `rho_b = rho_i`) in the symmetric form of eq 14.
 
 use crate::domain::Domain;
-use crate::grid::NeighborLists;
+use crate::grid::{Chunk, NeighborLists};
 use crate::kernel::Kernel;
 use crate::lanes::{LANES, Lanes, Lanes3, put3};
 use crate::math::{Real, Vec3};
@@ -95,15 +95,14 @@ impl Boundary {
         &self,
         domain: &Domain,
         xi: Vec3,
-        chunk: &[u32],
+        chunk: &Chunk<LANES>,
     ) -> (Lanes3, Lanes) {
         let mut xib = [[0.0; LANES]; 3];
         let mut vb = [0.0; LANES];
-        for (l, &b) in chunk.iter().enumerate() {
-            let b = b as usize;
+        chunk.for_each_lane(|l, b| {
             put3(&mut xib, l, domain.separation_as::<PERIODIC>(xi, self.x[b]));
             vb[l] = self.volume[b];
-        }
+        });
         (xib, vb)
     }
 

@@ -35,7 +35,6 @@ use crate::error::StepError;
 use crate::math::Real;
 use crate::params::{ParamError, SimParams};
 use crate::particles::Particles;
-use rayon::prelude::*;
 
 /// The reference energy the tolerance of an [`EnergyCheck`] is a fraction of.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -228,10 +227,7 @@ impl Monitor {
                     .find(|&(_, d)| d > limit)
             };
             // The first in store order, whatever the thread count.
-            if let Some(i) = (0..p.len())
-                .into_par_iter()
-                .find_first(|&i| inside(i).is_some())
-            {
+            if let Some(i) = crate::reduce::first_idx(p.len(), |i| inside(i).is_some()) {
                 let (solid, depth) = inside(i).expect("found");
                 return Err(StepError::WallPenetration {
                     id: p.id[i],

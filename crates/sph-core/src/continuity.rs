@@ -120,8 +120,10 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let f = &a.params.fluid;
         let c0 = f.speed_of_sound;
         let multi = a.table.multi;
-        let (x, v, mass, rho, layer, material) =
-            (&p.x, &p.v, &p.mass, &p.density, &p.layer, &p.material);
+        // Every column cut to the positions' length: one bounds check per neighbour.
+        let (x, n) = (&p.x, p.x.len());
+        let (v, mass, rho) = (&p.v[..n], &p.mass[..n], &p.density[..n]);
+        let (layer, material) = (&p.layer[..n], &p.material[..n]);
         let ki = &k[layer[i].index()];
         let rho0 = a.table.rest_density[a.table.index(material, i)];
         // rho^H_ji = rho0 g . x_ji / c0^2 = -(rho0 / c0^2) g . x_ij.
@@ -141,8 +143,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
             let (mut mj, mut rhoj) = ([0.0; LANES], [1.0; LANES]);
             let (mut small, mut same) = ([0.0; LANES], [0.0; LANES]);
-            for (l, &j) in chunk.iter().enumerate() {
-                let j = j as usize;
+            chunk.for_each_lane(|l, j| {
                 put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
                 mj[l] = mass[j];
@@ -158,7 +159,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                 } else {
                     0.0
                 };
-            }
+            });
             let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();

@@ -93,8 +93,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
 
     #[inline(always)]
     fn at<S: Simd>(&self, s: S, i: usize) -> Real {
-        let (k, x, layer, domain) = (self.k, self.x, self.layer, self.domain);
-        let mass = self.s.weight;
+        let (k, x, domain) = (self.k, self.x, self.domain);
+        // Every column cut to the positions' length: one bounds check per neighbour.
+        let (layer, mass) = (&self.layer[..x.len()], &self.s.weight[..x.len()]);
         let ki = &k[layer[i].index()];
         let xi = x[i];
         // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
@@ -103,8 +104,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         for chunk in self.nb.of(i).chunks::<LANES>() {
             let mut xij = [[0.0; LANES]; 3];
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
-            for (l, &j) in chunk.iter().enumerate() {
-                let j = j as usize;
+            chunk.for_each_lane(|l, j| {
                 put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
                 mj[l] = mass[j];
                 small[l] = if !SINGLE && layer[j] == Layer::Small {
@@ -112,7 +112,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                 } else {
                     0.0
                 };
-            }
+            });
             let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             let wi = ki.w_lanes(s, r);

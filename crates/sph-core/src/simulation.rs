@@ -38,6 +38,9 @@ pub mod pass_names {
     pub const INTERFACE_CORRECTION: &str = "interface correction";
     /// Velocity update, advection, domain check.
     pub const INTEGRATE: &str = "integration";
+    /// What a step checks and reports beside the passes: the time-step control (largest
+    /// speed), the finiteness, compression and wall checks, the step report's reductions.
+    pub const CHECKS: &str = "checks + step control";
 }
 
 /// What one step did.
@@ -434,7 +437,7 @@ impl Simulation {
     }
 
     fn check_finite(&self, quantity: &'static str, values: &[Vec3]) -> Result<(), StepError> {
-        match values.par_iter().position_first(|a| !a.is_finite()) {
+        match reduce::first_idx(values.len(), |i| !values[i].is_finite()) {
             None => Ok(()),
             Some(i) => Err(StepError::NonFinite {
                 quantity,
@@ -456,10 +459,9 @@ impl Simulation {
         let density = &self.particles.density;
         let (table, material) = (&self.materials, &self.particles.material);
         let of = |i: usize| table.index(material, i);
-        let Some(i) = (0..density.len())
-            .into_par_iter()
-            .position_first(|i| density[i] > rho_max[of(i)] || density[i] <= 0.0)
-        else {
+        let Some(i) = reduce::first_idx(density.len(), |i| {
+            density[i] > rho_max[of(i)] || density[i] <= 0.0
+        }) else {
             return Ok(());
         };
         let (id, step, time, rest) = (self.particles.id[i], self.step + 1, self.time, rest[of(i)]);
@@ -694,11 +696,12 @@ impl Simulation {
     /// advanced (re-sorted, densities recomputed, possibly velocities) and must not be written
     /// out as a valid frame. Stepping again repeats the error.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let t = Instant::now();
         let dt = self.next_dt()?;
         if self.materials.multi {
             let count = self.materials.rest_density.len();
             let m = &self.particles.material;
-            if let Some(i) = m.par_iter().position_first(|&k| k as usize >= count) {
+            if let Some(i) = reduce::first_idx(m.len(), |i| m[i] as usize >= count) {
                 return Err(StepError::UnknownMaterial {
                     id: self.particles.id[i],
                     material: m[i],
@@ -707,18 +710,16 @@ impl Simulation {
                 });
             }
         }
+        let mut checks = t.elapsed();
         self.neighbor_search();
         self.events_last_step = false;
         let mut refinement = self.run_passes(Stage::BeforeDensity, dt)?;
 
         // Density and pressure (eqs 4, 13), then the wall pressure.
         self.density_pass(dt);
-        if let Some(i) = self
-            .particles
-            .density
-            .par_iter()
-            .position_first(|r| !r.is_finite())
-        {
+        let t = Instant::now();
+        let rho = &self.particles.density;
+        if let Some(i) = reduce::first_idx(rho.len(), |i| !rho[i].is_finite()) {
             return Err(StepError::NonFinite {
                 quantity: "density",
                 id: self.particles.id[i],
@@ -727,6 +728,7 @@ impl Simulation {
             });
         }
         self.check_compression()?;
+        checks += t.elapsed();
 
         // Forces (eqs 14, 15, gravity), then the configured extra forces.
         self.force_pass();
@@ -749,8 +751,10 @@ impl Simulation {
             }
             self.particles.a = acc;
         }
+        let t = Instant::now();
         self.check_finite("acceleration", &self.particles.a)?;
         self.last_max_accel = max_acceleration(&self.particles.a);
+        checks += t.elapsed();
 
         // Velocity (symplectic Euler, first half).
         let t = Instant::now();
@@ -790,7 +794,7 @@ impl Simulation {
         let bad = status.par_iter().any(|&s| s == 1 || s == 2);
         for (code, quantity) in [(1, "velocity"), (2, "position")] {
             if let Some(i) = bad
-                .then(|| status.par_iter().position_first(|&s| s == code))
+                .then(|| reduce::first_idx(status.len(), |i| status[i] == code))
                 .flatten()
             {
                 return Err(StepError::NonFinite {
@@ -802,6 +806,8 @@ impl Simulation {
             }
         }
         let removed = status.par_iter().filter(|&&s| s == 3).count();
+        integrate += t.elapsed();
+        let t = Instant::now();
         let time = self.time + dt;
         (self.monitor).after_advection(
             &self.params,
@@ -820,7 +826,6 @@ impl Simulation {
             self.removed_total += removed;
         }
         self.status = status;
-        integrate += t.elapsed();
         self.timings.record(pass_names::INTEGRATE, integrate);
 
         self.time += dt;
@@ -835,12 +840,15 @@ impl Simulation {
             reduce::sum_idx(n, |i| (rho[i] / rho0(i) - 1.0).abs()) / n as Real
         };
         let max_compression = reduce::max_idx(n, |i| rho[i] / rho0(i) - 1.0);
+        let max_speed = self.fastest().0;
+        checks += t.elapsed();
+        self.timings.record(pass_names::CHECKS, checks);
         Ok(StepReport {
             step: self.step,
             time: self.time,
             dt,
             removed,
-            max_speed: self.fastest().0,
+            max_speed,
             mean_density_error,
             max_compression,
             per_layer: self.particles.count_per_layer(),

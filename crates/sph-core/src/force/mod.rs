@@ -150,11 +150,15 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
 
     #[inline(always)]
     fn at<S: Simd>(&self, s: S, i: usize) -> Vec3 {
-        let (k, x, v, mass, rho) = (self.k, self.x, self.v, self.mass, self.rho);
+        // Every column cut to the positions' length: one bounds check per neighbour, not five.
+        let (k, x) = (self.k, self.x);
+        let n = x.len();
+        let (v, mass, rho, q) = (&self.v[..n], &self.mass[..n], &self.rho[..n], &self.q[..n]);
+        let layer = &self.layer[..n];
         let (alpha, c0, mu, paper) = (self.alpha, self.c0, self.mu, self.paper);
-        let ki = &k[self.layer[i].index()];
+        let ki = &k[layer[i].index()];
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
-        let pi = self.q[i];
+        let pi = q[i];
         // Multi-fluid: `1/m_i` of `-(1/m_i) (p_i V_i^2 + p_j V_j^2) gradW`, and the particle's
         // own rest density for the walls.
         let inv_mi = if MULTI { 1.0 / mi } else { 0.0 };
@@ -174,12 +178,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
             // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
             let (mut small, mut visc) = ([0.0; LANES], [1.0; LANES]);
-            for (l, &j) in chunk.iter().enumerate() {
-                let j = j as usize;
+            chunk.for_each_lane(|l, j| {
                 put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
-                (mj[l], rhoj[l], qj[l]) = (mass[j], rho[j], self.q[j]);
-                small[l] = if !SINGLE && self.layer[j] == Layer::Small {
+                (mj[l], rhoj[l], qj[l]) = (mass[j], rho[j], q[j]);
+                small[l] = if !SINGLE && layer[j] == Layer::Small {
                     1.0
                 } else {
                     0.0
@@ -189,7 +192,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                         .table
                         .pair_viscosity(self.material[i], self.material[j]);
                 }
-            }
+            });
             // The pair terms four lanes at a time in vector registers (`crate::simd`).
             let zero = s.splat(0.0);
             let half = s.splat(0.5);
@@ -281,8 +284,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         for chunk in self.bnb.of(i).chunks::<LANES>() {
             let mut xib = [[0.0; LANES]; 3];
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
-            for (l, &b) in chunk.iter().enumerate() {
-                let b = b as usize;
+            chunk.for_each_lane(|l, b| {
                 put3(
                     &mut xib,
                     l,
@@ -299,7 +301,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
                     (true, true) => boundary.pressure[b] / rho0_i2,
                     (false, _) => 0.0,
                 };
-            }
+            });
             let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();

@@ -54,7 +54,7 @@ impl Neighbors {
     }
 
     /// Neighbours of point `i`.
-    #[inline]
+    #[inline(always)]
     pub fn of(&self, i: usize) -> Pairs<'_> {
         let list = self.built.of(i);
         if !self.verlet {
@@ -228,6 +228,25 @@ impl<const N: usize> std::ops::Deref for Chunk<N> {
     }
 }
 
+impl<const N: usize> Chunk<N> {
+    /// Calls `f(lane, index)` for each neighbour of the chunk. A full chunk (every chunk but
+    /// a list's last) takes a loop of constant trip count, which the compiler unrolls into
+    /// straight-line loads; the walk with a variable count (a loop with a branch per lane)
+    /// is left to the last chunk.
+    #[inline(always)]
+    pub fn for_each_lane(&self, mut f: impl FnMut(usize, usize)) {
+        if self.len == N {
+            for l in 0..N {
+                f(l, self.idx[l] as usize);
+            }
+        } else {
+            for l in 0..self.len {
+                f(l, self.idx[l] as usize);
+            }
+        }
+    }
+}
+
 impl<const N: usize> Iterator for Chunks<'_, N> {
     type Item = Chunk<N>;
 
@@ -236,22 +255,33 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
         if self.head.is_empty() {
             self.head = std::mem::take(&mut self.tail);
         }
-        let k = self.head.len().min(N);
-        if k == 0 {
-            return None;
-        }
         let mut idx = [0u32; N];
-        idx[..k].copy_from_slice(&self.head[..k]);
-        self.head = &self.head[k..];
-        let mut len = k;
-        if len < N && !self.tail.is_empty() {
-            // The first slice ended inside this chunk: fill it from the second.
-            let m = (N - len).min(self.tail.len());
-            idx[len..len + m].copy_from_slice(&self.tail[..m]);
-            self.tail = &self.tail[m..];
-            len += m;
+        // The common case, a whole chunk from one slice: a copy of constant length (inline
+        // moves; a copy of variable length is a call to `memcpy`, which measured a tenth of
+        // the density pass).
+        if let Some((whole, rest)) = self.head.split_first_chunk::<N>() {
+            self.head = rest;
+            return Some(Chunk {
+                idx: *whole,
+                len: N,
+            });
         }
-        Some(Chunk { idx, len })
+        // The end of the first slice, then the start of the second, one index at a time.
+        let mut len = 0;
+        while len < N {
+            let slice = if self.head.is_empty() {
+                &mut self.tail
+            } else {
+                &mut self.head
+            };
+            let Some((&j, rest)) = slice.split_first() else {
+                break;
+            };
+            idx[len] = j;
+            *slice = rest;
+            len += 1;
+        }
+        (len > 0).then_some(Chunk { idx, len })
     }
 }
 

@@ -60,9 +60,9 @@ impl ParticleMap for InterfaceMap<'_> {
         for chunk in nb.lists.of(i).chunks::<LANES>() {
             let psi = psi_lanes(s, nb, xi, &chunk, self.inv_s2);
             let mut c = [0.0; LANES];
-            for (l, &j) in chunk.iter().enumerate() {
-                c[l] = if material[j as usize] != mi { 1.0 } else { 0.0 };
-            }
+            chunk.for_each_lane(|l, j| {
+                c[l] = if material[j] != mi { 1.0 } else { 0.0 };
+            });
             psi_sum = psi_sum + psi;
             other = other + S::V::lt_select(s.splat(0.5), s.load(c), psi, zero);
         }

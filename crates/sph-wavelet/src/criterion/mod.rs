@@ -14,7 +14,7 @@ pub use interface::{INTERFACE_COLUMN, material_interface};
 pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, mexican_hat_lanes, wavelet_energy};
 
-use sph_core::grid::{NeighborGrid, NeighborLists, Neighbors};
+use sph_core::grid::{Chunk, NeighborGrid, NeighborLists, Neighbors};
 use sph_core::lanes::LANES;
 use sph_core::simd::{Lanes4, Simd};
 use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, Real, StepContext, Vec3};
@@ -93,13 +93,13 @@ pub(crate) fn psi_lanes<S: Simd>(
     s: S,
     nb: &Neighborhood<'_>,
     xi: Vec3,
-    chunk: &[u32],
+    chunk: &Chunk<LANES>,
     inv_s2: Real,
 ) -> S::V {
     let mut q2 = [1.0; LANES];
-    for (l, &j) in chunk.iter().enumerate() {
-        q2[l] = nb.domain.separation(xi, nb.x[j as usize]).length_squared() * inv_s2;
-    }
+    chunk.for_each_lane(|l, j| {
+        q2[l] = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
+    });
     let (q2, one) = (s.load(q2), s.splat(1.0));
     // Every lane evaluated, then masked (a select, not a branch).
     S::V::lt_select(q2, one, mexican_hat_lanes(s, q2.min(one)), s.splat(0.0))

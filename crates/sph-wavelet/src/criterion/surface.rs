@@ -145,10 +145,10 @@ impl<V: Lanes4> Moments<V> {
         for chunk in ids.chunks::<LANES>() {
             let mut d = [[0.0; LANES]; 3];
             let mut v = [0.0; LANES];
-            for (l, &j) in chunk.iter().enumerate() {
-                put3(&mut d, l, nb.domain.separation(x[j as usize], xi));
-                v[l] = vol[j as usize];
-            }
+            chunk.for_each_lane(|l, j| {
+                put3(&mut d, l, nb.domain.separation(x[j], xi));
+                v[l] = vol[j];
+            });
             let (dx, dy, dz) = (s.load(d[0]), s.load(d[1]), s.load(d[2]));
             let w = V::lt_select(
                 dx * dx + dy * dy + dz * dz,

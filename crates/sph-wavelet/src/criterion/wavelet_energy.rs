@@ -155,9 +155,9 @@ impl ParticleMap for EnergyMap<'_> {
         for chunk in nb.lists.of(i).chunks::<LANES>() {
             let psi = psi_lanes(s, nb, xi, &chunk, inv_s2);
             let mut u = [[0.0; LANES]; 3];
-            for (l, &j) in chunk.iter().enumerate() {
-                put3(&mut u, l, v[j as usize] - origin);
-            }
+            chunk.for_each_lane(|l, j| {
+                put3(&mut u, l, v[j] - origin);
+            });
             psi_sum = psi_sum + psi;
             for k in 0..3 {
                 acc[k] = acc[k] + s.load(u[k]) * psi;
