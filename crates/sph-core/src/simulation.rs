@@ -107,6 +107,9 @@ pub struct Simulation {
     time: Real,
     step: u64,
     last_max_accel: Real,
+    /// [`Simulation::fastest`] at the end of the last step (its report's `max_speed`), for the
+    /// next step's time-step control; `None` once the particles may have changed.
+    fastest_after_step: Option<(Real, Option<ParticleId>)>,
     removed_total: usize,
     /// The energy and leaving-domain checks ([`crate::checks`]).
     monitor: Monitor,
@@ -150,6 +153,7 @@ impl Simulation {
             time: 0.0,
             step: 0,
             last_max_accel: 0.0,
+            fastest_after_step: None,
             removed_total: 0,
             monitor: Monitor::default(),
         })
@@ -183,6 +187,7 @@ impl Simulation {
     /// Mutable access to the particles, for embedding apps that edit state between steps.
     pub fn particles_mut(&mut self) -> &mut Particles {
         self.verlet = None;
+        self.fastest_after_step = None;
         &mut self.particles
     }
 
@@ -401,7 +406,7 @@ impl Simulation {
 
     /// The step size for the next step, or a CFL violation for a fixed step.
     fn next_dt(&self) -> Result<Real, StepError> {
-        let (vmax, fastest) = self.fastest();
+        let (vmax, fastest) = self.fastest_after_step.unwrap_or_else(|| self.fastest());
         let s = self.min_spacing();
         let c0 = self.params.fluid.speed_of_sound;
         if vmax > c0 {
@@ -436,6 +441,19 @@ impl Simulation {
         }
     }
 
+    fn check_finite_densities(&self) -> Result<(), StepError> {
+        let rho = &self.particles.density;
+        match reduce::first_idx(rho.len(), |i| !rho[i].is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(StepError::NonFinite {
+                quantity: "density",
+                id: self.particles.id[i],
+                step: self.step + 1,
+                time: self.time,
+            }),
+        }
+    }
+
     fn check_finite(&self, quantity: &'static str, values: &[Vec3]) -> Result<(), StepError> {
         match reduce::first_idx(values.len(), |i| !values[i].is_finite()) {
             None => Ok(()),
@@ -459,11 +477,14 @@ impl Simulation {
         let density = &self.particles.density;
         let (table, material) = (&self.materials, &self.particles.material);
         let of = |i: usize| table.index(material, i);
+        // One scan on the good path: a density that is not finite fails both comparisons.
         let Some(i) = reduce::first_idx(density.len(), |i| {
-            density[i] > rho_max[of(i)] || density[i] <= 0.0
+            !(density[i] > 0.0 && density[i] <= rho_max[of(i)])
         }) else {
             return Ok(());
         };
+        // A density that is not finite anywhere is the error to report, before compression.
+        self.check_finite_densities()?;
         let (id, step, time, rest) = (self.particles.id[i], self.step + 1, self.time, rest[of(i)]);
         Err(if density[i] <= 0.0 {
             StepError::NonPositiveDensity {
@@ -698,6 +719,8 @@ impl Simulation {
     pub fn step(&mut self) -> Result<StepReport, StepError> {
         let t = Instant::now();
         let dt = self.next_dt()?;
+        // The particles change from here on, also when the step fails.
+        self.fastest_after_step = None;
         if self.materials.multi {
             let count = self.materials.rest_density.len();
             let m = &self.particles.material;
@@ -718,15 +741,6 @@ impl Simulation {
         // Density and pressure (eqs 4, 13), then the wall pressure.
         self.density_pass(dt);
         let t = Instant::now();
-        let rho = &self.particles.density;
-        if let Some(i) = reduce::first_idx(rho.len(), |i| !rho[i].is_finite()) {
-            return Err(StepError::NonFinite {
-                quantity: "density",
-                id: self.particles.id[i],
-                step: self.step + 1,
-                time: self.time,
-            });
-        }
         self.check_compression()?;
         checks += t.elapsed();
 
@@ -752,8 +766,12 @@ impl Simulation {
             self.particles.a = acc;
         }
         let t = Instant::now();
-        self.check_finite("acceleration", &self.particles.a)?;
+        // One scan on the good path: a component that is not finite makes the largest
+        // magnitude infinite, and only then is the first such particle looked for.
         self.last_max_accel = max_acceleration(&self.particles.a);
+        if !self.last_max_accel.is_finite() {
+            self.check_finite("acceleration", &self.particles.a)?;
+        }
         checks += t.elapsed();
 
         // Velocity (symplectic Euler, first half).
@@ -834,13 +852,14 @@ impl Simulation {
         let rho = &self.particles.density;
         let (table, material) = (&self.materials, &self.particles.material);
         let rho0 = |i: usize| table.rest_density[table.index(material, i)];
-        let mean_density_error = if n == 0 {
-            0.0
-        } else {
-            reduce::sum_idx(n, |i| (rho[i] / rho0(i) - 1.0).abs()) / n as Real
-        };
-        let max_compression = reduce::max_idx(n, |i| rho[i] / rho0(i) - 1.0);
-        let max_speed = self.fastest().0;
+        let (error_sum, max_compression) = reduce::sum_and_max_idx(n, |i| {
+            let e = rho[i] / rho0(i) - 1.0;
+            (e.abs(), e)
+        });
+        let mean_density_error = if n == 0 { 0.0 } else { error_sum / n as Real };
+        let fastest = self.fastest();
+        self.fastest_after_step = Some(fastest);
+        let max_speed = fastest.0;
         checks += t.elapsed();
         self.timings.record(pass_names::CHECKS, checks);
         Ok(StepReport {

@@ -2,16 +2,19 @@
 //! adaptive run whose Small particles have the resolution of a uniform fine run should get
 //! the surge front within 1.5 x the fine run's error in at most half its wall time.
 //!
-//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max] [energy] [interval]`
-//! (default 10 Large particles across the column, `T = t sqrt(2g/a) <= 3`; `energy` 0 splits
-//! by the distance to the surface only, 1 (default) also above the 90th energy percentile;
-//! `interval`: evaluate the criteria and refine every this many steps, default 1).
+//! `cargo run --release -p sph-wavelet --example payoff -- [across] [t_max] [energy] [interval]
+//! [dist_split] [dist_merge]` (default 10 Large particles across the column, `T = t sqrt(2g/a)
+//! <= 3`; `energy` 0 splits by the distance to the surface only, 1 (default) also above the
+//! 90th energy percentile; `interval`: evaluate the criteria and refine every this many steps,
+//! default 1; `dist_split`, `dist_merge`: the distance thresholds in Large spacings, default 2
+//! and 4).
 //!
 //! - coarse: Large only, spacing `s_L = a / across`;
 //! - fine: uniform at the Small spacing `s_L / cbrt(n)`; with `n = 8` children per split
 //!   that is exactly `s_L / 2`, so the fine lattice tiles the same periodic slab (4 `s_L`);
 //! - adaptive: starts all Large with walls sampled at the Small spacing, splits within
-//!   `2 s_L` of the surface or above the 90th energy percentile, merges deeper than `4 s_L`.
+//!   `2 s_L` of the surface or above the 90th energy percentile, merges deeper than `4 s_L`
+//!   (the thresholds of `martin_moyce_adaptivity`, or those given).
 //!
 //! The scenes are `sph_wavelet::scenes::martin_moyce_*`, the error measure
 //! `sph_core::cases::martin_moyce` (as in sph-core's `dam_break` test and `sph bench`).
@@ -89,14 +92,22 @@ fn main() {
     ));
     let by_energy = args.get(2).is_none_or(|e| *e != 0.0);
     let interval = args.get(3).copied().unwrap_or(1.0) as u32;
-    let config = martin_moyce_adaptivity(s_l, by_energy, interval);
+    let mut config = martin_moyce_adaptivity(s_l, by_energy, interval);
+    if let Some(&d) = args.get(4) {
+        config.dist_split = d * s_l;
+    }
+    if let Some(&d) = args.get(5) {
+        config.dist_merge = d * s_l;
+    }
     let sim = martin_moyce_adaptive(coarse, config).expect("valid adaptivity");
     rows.push(run("adaptive", sim, t_max, &reference));
     println!(
-        "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads",
+        "Martin & Moyce, {across} Large across a (s_L = {:.2} mm, s_S = {:.2} mm), T <= {t_max}, {} threads, dist_split {:.1} s_L, dist_merge {:.1} s_L",
         s_l * 1e3,
         s_s * 1e3,
-        rayon::current_num_threads()
+        rayon::current_num_threads(),
+        config.dist_split / s_l,
+        config.dist_merge / s_l
     );
     println!(
         "| run | particles at start | [large, small] at end | peak | wall s | mean rel. front error |"
