@@ -29,9 +29,11 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     bnb: &Neighbors,
     p: &mut Particles,
 ) {
-    // Static dispatch on periodicity and on "one layer only", so the pair loop has neither
-    // test; the arithmetic (and so every bit of the result) is the general form's.
-    let single = p.count_per_layer().contains(&0);
+    // Static dispatch on periodicity and on "one layer, one mass" (the weights of a
+    // multi-fluid scene are rest volumes: never this case), so the pair loop has neither test
+    // and loads no neighbour mass; the arithmetic (and so every bit of the result) is the
+    // general form's.
+    let single = !table.multi && p.one_layer_one_mass();
     pair_pass!(
         params.domain.is_periodic(),
         single,
@@ -106,18 +108,29 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
             chunk.for_each_lane(|l, j| {
                 put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
-                mj[l] = mass[j];
-                small[l] = if !SINGLE && layer[j] == Layer::Small {
-                    1.0
-                } else {
-                    0.0
-                };
+                if !SINGLE {
+                    mj[l] = mass[j];
+                    small[l] = if layer[j] == Layer::Small { 1.0 } else { 0.0 };
+                }
             });
+            // One mass: `m_i` on the live lanes, 0 on padding ones (lane `l` is live when
+            // `l < len`), a select instead of four loads.
+            let mj = if SINGLE {
+                let lane = s.load(std::array::from_fn(|l| l as Real));
+                S::V::lt_select(
+                    lane,
+                    s.splat(chunk.len() as Real),
+                    s.splat(mass[i]),
+                    s.splat(0.0),
+                )
+            } else {
+                s.load(mj)
+            };
             let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             let wi = ki.w_lanes(s, r);
             // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`, and
-            // `(m / 2) (w + w)` is `m w` exactly (scaling by 2 is exact).
+            // `(1 / 2) (w + w)` is `w` exactly (scaling by 2 is exact).
             let w = if SINGLE {
                 wi
             } else {
@@ -126,7 +139,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                     S::V::lt_select(half, s.load(small), k[1].w_lanes(s, r), k[0].w_lanes(s, r));
                 half * (wi + wj)
             };
-            sum = sum + s.load(mj) * w;
+            sum = sum + mj * w;
         }
         let sum = mass[i] * ki.w_zero() + sum.total();
         let mut wall = s.splat(0.0);

@@ -253,6 +253,14 @@ impl Particles {
         [self.len() - small, small]
     }
 
+    /// `true` when every particle is in one layer and has one mass: the pair loops then take
+    /// the neighbours' mass from the particle itself instead of loading it per neighbour (the
+    /// same values, so the same bits).
+    pub fn one_layer_one_mass(&self) -> bool {
+        let m = self.mass.first().copied().unwrap_or(0.0);
+        self.count_per_layer().contains(&0) && self.mass.iter().all(|&x| x == m)
+    }
+
     /// Index of the particle with id `id` (linear search).
     pub fn index_of(&self, id: ParticleId) -> Option<usize> {
         self.id.iter().position(|x| *x == id)

@@ -66,9 +66,9 @@ struct Forces<'a, K> {
 }
 
 impl<K: Kernel> Forces<'_, K> {
-    /// Static dispatch on periodicity and on "one layer only" (see `density`).
+    /// Static dispatch on periodicity and on "one layer, one mass" (see `density`).
     fn dispatch<const MULTI: bool>(&self, p: &mut Particles, q: &[Real]) {
-        let single = p.count_per_layer().contains(&0);
+        let single = p.one_layer_one_mass();
         pair_pass!(
             self.params.domain.is_periodic(),
             single,
@@ -181,12 +181,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             chunk.for_each_lane(|l, j| {
                 put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
-                (mj[l], rhoj[l], qj[l]) = (mass[j], rho[j], q[j]);
-                small[l] = if !SINGLE && layer[j] == Layer::Small {
-                    1.0
-                } else {
-                    0.0
-                };
+                (rhoj[l], qj[l]) = (rho[j], q[j]);
+                if !SINGLE {
+                    mj[l] = mass[j];
+                    small[l] = if layer[j] == Layer::Small { 1.0 } else { 0.0 };
+                }
                 if MULTI && mu > 0.0 {
                     visc[l] = self
                         .table
@@ -210,7 +209,10 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 let (h0, h1) = (s.splat(k[0].support()), s.splat(k[1].support()));
                 (half * (dwi + pick(d0, d1)), pick(h0, h1))
             };
-            let (mjv, rhojv) = (s.load(mj), s.load(rhoj));
+            // One mass: `m_j = m_i`; a padding lane (zero separation) is masked out below
+            // whatever its mass.
+            let mjv = if SINGLE { s.splat(mi) } else { s.load(mj) };
+            let rhojv = s.load(rhoj);
             // Eq 14, and Monaghan's `-m_j Pi_ij` as a fraction `num / den`, both per unit of
             // `gradW_ij = x_ij dW/r`: `s = (t den + num) dW / (r den)`, one division per pair.
             let m_pair = if MULTI {
