@@ -257,8 +257,8 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
         }
         let mut idx = [0u32; N];
         // The common case, a whole chunk from one slice: a copy of constant length (inline
-        // moves; a copy of variable length is a call to `memcpy`, which measured a tenth of
-        // the density pass).
+        // moves; the copy of variable length before compiled to two calls to `memcpy` per
+        // chunk).
         if let Some((whole, rest)) = self.head.split_first_chunk::<N>() {
             self.head = rest;
             return Some(Chunk {
