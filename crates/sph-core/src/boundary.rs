@@ -99,7 +99,7 @@ impl Boundary {
     ) -> (Lanes3, Lanes) {
         let mut xib = [[0.0; LANES]; 3];
         let mut vb = [0.0; LANES];
-        chunk.for_each_lane(|l, b| {
+        crate::for_each_lane!(chunk, |l, b| {
             put3(&mut xib, l, domain.separation_as::<PERIODIC>(xi, self.x[b]));
             vb[l] = self.volume[b];
         });

@@ -143,7 +143,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
             let (mut mj, mut rhoj) = ([0.0; LANES], [1.0; LANES]);
             let (mut small, mut same) = ([0.0; LANES], [0.0; LANES]);
-            chunk.for_each_lane(|l, j| {
+            crate::for_each_lane!(chunk, |l, j| {
                 put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
                 mj[l] = mass[j];

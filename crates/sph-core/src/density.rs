@@ -106,7 +106,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         for chunk in self.nb.of(i).chunks::<LANES>() {
             let mut xij = [[0.0; LANES]; 3];
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
-            chunk.for_each_lane(|l, j| {
+            crate::for_each_lane!(chunk, |l, j| {
                 put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
                 if !SINGLE {
                     mj[l] = mass[j];

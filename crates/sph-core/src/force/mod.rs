@@ -178,7 +178,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
             // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
             let (mut small, mut visc) = ([0.0; LANES], [1.0; LANES]);
-            chunk.for_each_lane(|l, j| {
+            crate::for_each_lane!(chunk, |l, j| {
                 put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
                 put3(&mut vij, l, vi - v[j]);
                 (rhoj[l], qj[l]) = (rho[j], q[j]);
@@ -286,7 +286,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         for chunk in self.bnb.of(i).chunks::<LANES>() {
             let mut xib = [[0.0; LANES]; 3];
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
-            chunk.for_each_lane(|l, b| {
+            crate::for_each_lane!(chunk, |l, b| {
                 put3(
                     &mut xib,
                     l,

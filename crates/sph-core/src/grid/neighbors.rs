@@ -229,22 +229,43 @@ impl<const N: usize> std::ops::Deref for Chunk<N> {
 }
 
 impl<const N: usize> Chunk<N> {
-    /// Calls `f(lane, index)` for each neighbour of the chunk. A full chunk (every chunk but
-    /// a list's last) takes a loop of constant trip count, which the compiler unrolls into
-    /// straight-line loads; the walk with a variable count (a loop with a branch per lane)
-    /// is left to the last chunk.
+    /// The `N` index slots; those from [`Chunk::len`] on are padding (0).
     #[inline(always)]
-    pub fn for_each_lane(&self, mut f: impl FnMut(usize, usize)) {
-        if self.len == N {
-            for l in 0..N {
-                f(l, self.idx[l] as usize);
+    pub fn slots(&self) -> &[u32; N] {
+        &self.idx
+    }
+
+    /// `true` for a chunk of `N` neighbours (every chunk but a list's last).
+    #[inline(always)]
+    pub fn is_full(&self) -> bool {
+        self.len == N
+    }
+}
+
+/// `for_each_lane!(chunk, |l, j| { ... })` runs the block for each neighbour of a
+/// [`Chunk`] with its lane `l` and its index `j` (`usize`). A whole chunk takes a loop of
+/// constant trip count, which the compiler unrolls into loads straight into vector
+/// registers; only a list's last chunk walks a variable count. A macro, not a method taking
+/// a closure: LLVM left such closures out of line (one call per lane, compiled without the
+/// vector features) once their bodies grew, as in the two-layer force and continuity
+/// loops (measured, session 13).
+#[macro_export]
+macro_rules! for_each_lane {
+    ($chunk:expr, |$l:ident, $j:ident| $body:block) => {{
+        let chunk = &$chunk;
+        let slots = chunk.slots();
+        if chunk.is_full() {
+            for $l in 0..slots.len() {
+                let $j = slots[$l] as usize;
+                $body
             }
         } else {
-            for l in 0..self.len {
-                f(l, self.idx[l] as usize);
+            for $l in 0..chunk.len() {
+                let $j = slots[$l] as usize;
+                $body
             }
         }
-    }
+    }};
 }
 
 impl<const N: usize> Iterator for Chunks<'_, N> {

@@ -60,7 +60,7 @@ impl ParticleMap for InterfaceMap<'_> {
         for chunk in nb.lists.of(i).chunks::<LANES>() {
             let psi = psi_lanes(s, nb, xi, &chunk, self.inv_s2);
             let mut c = [0.0; LANES];
-            chunk.for_each_lane(|l, j| {
+            sph_core::for_each_lane!(chunk, |l, j| {
                 c[l] = if material[j] != mi { 1.0 } else { 0.0 };
             });
             psi_sum = psi_sum + psi;

@@ -97,7 +97,7 @@ pub(crate) fn psi_lanes<S: Simd>(
     inv_s2: Real,
 ) -> S::V {
     let mut q2 = [1.0; LANES];
-    chunk.for_each_lane(|l, j| {
+    sph_core::for_each_lane!(chunk, |l, j| {
         q2[l] = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
     });
     let (q2, one) = (s.load(q2), s.splat(1.0));

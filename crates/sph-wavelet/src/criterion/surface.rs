@@ -145,7 +145,7 @@ impl<V: Lanes4> Moments<V> {
         for chunk in ids.chunks::<LANES>() {
             let mut d = [[0.0; LANES]; 3];
             let mut v = [0.0; LANES];
-            chunk.for_each_lane(|l, j| {
+            sph_core::for_each_lane!(chunk, |l, j| {
                 put3(&mut d, l, nb.domain.separation(x[j], xi));
                 v[l] = vol[j];
             });

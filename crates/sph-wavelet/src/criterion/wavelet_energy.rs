@@ -155,7 +155,7 @@ impl ParticleMap for EnergyMap<'_> {
         for chunk in nb.lists.of(i).chunks::<LANES>() {
             let psi = psi_lanes(s, nb, xi, &chunk, inv_s2);
             let mut u = [[0.0; LANES]; 3];
-            chunk.for_each_lane(|l, j| {
+            sph_core::for_each_lane!(chunk, |l, j| {
                 put3(&mut u, l, v[j] - origin);
             });
             psi_sum = psi_sum + psi;
