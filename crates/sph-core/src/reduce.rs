@@ -7,13 +7,17 @@ use rayon::prelude::*;
 /// Chunk length of every deterministic reduction.
 pub const CHUNK: usize = 4096;
 
+/// The fixed chunks of `0..n`, in order: every reduction here works on these, so its result
+/// does not depend on how rayon splits the work.
+fn chunks(n: usize) -> impl IndexedParallelIterator<Item = std::ops::Range<usize>> {
+    (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(move |c| c * CHUNK..((c + 1) * CHUNK).min(n))
+}
+
 /// `sum f(i)` for `i in 0..n`, chunked.
 pub fn sum_idx(n: usize, f: impl Fn(usize) -> Real + Sync) -> Real {
-    let chunks = n.div_ceil(CHUNK);
-    let parts: Vec<Real> = (0..chunks)
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
-        .collect();
+    let parts: Vec<Real> = chunks(n).map(|r| r.map(&f).sum()).collect();
     parts.into_iter().sum()
 }
 
@@ -24,11 +28,7 @@ pub fn sum<T: Sync>(xs: &[T], f: impl Fn(&T) -> Real + Sync) -> Real {
 
 /// Vector `sum f(i)`, chunked.
 pub fn sum_vec(n: usize, f: impl Fn(usize) -> Vec3 + Sync) -> Vec3 {
-    let chunks = n.div_ceil(CHUNK);
-    let parts: Vec<Vec3> = (0..chunks)
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
-        .collect();
+    let parts: Vec<Vec3> = chunks(n).map(|r| r.map(&f).sum()).collect();
     parts.into_iter().sum()
 }
 
@@ -37,19 +37,15 @@ pub fn sum_vec(n: usize, f: impl Fn(usize) -> Vec3 + Sync) -> Vec3 {
 /// the items themselves pays its bookkeeping per item (1.3-1.6 ms for 118k items on two
 /// threads, measured, against 0.1 ms for a chunked sum).
 pub fn first_idx(n: usize, pred: impl Fn(usize) -> bool + Sync) -> Option<usize> {
-    (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .find_map_first(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).find(|&i| pred(i)))
+    chunks(n).find_map_first(|mut r| r.find(|&i| pred(i)))
 }
 
 /// `(sum a, max b)` over `(a, b) = f(i)` for `i in 0..n` in one pass: the sum chunked as
 /// [`sum_idx`] (the same bits), the max exact (0 for empty input, as [`max_idx`]).
 pub fn sum_and_max_idx(n: usize, f: impl Fn(usize) -> (Real, Real) + Sync) -> (Real, Real) {
-    let parts: Vec<(Real, Real)> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            (c * CHUNK..((c + 1) * CHUNK).min(n))
-                .map(&f)
+    let parts: Vec<(Real, Real)> = chunks(n)
+        .map(|r| {
+            r.map(&f)
                 .fold((0.0, 0.0), |(s, m), (a, b)| (s + a, Real::max(m, b)))
         })
         .collect();

@@ -441,21 +441,15 @@ impl Simulation {
         }
     }
 
-    fn check_finite_densities(&self) -> Result<(), StepError> {
-        let rho = &self.particles.density;
-        match reduce::first_idx(rho.len(), |i| !rho[i].is_finite()) {
-            None => Ok(()),
-            Some(i) => Err(StepError::NonFinite {
-                quantity: "density",
-                id: self.particles.id[i],
-                step: self.step + 1,
-                time: self.time,
-            }),
-        }
-    }
-
-    fn check_finite(&self, quantity: &'static str, values: &[Vec3]) -> Result<(), StepError> {
-        match reduce::first_idx(values.len(), |i| !values[i].is_finite()) {
+    /// The first of `n` particles whose `quantity` is not finite (`finite(i)` false), as an
+    /// error.
+    fn check_finite(
+        &self,
+        quantity: &'static str,
+        n: usize,
+        finite: impl Fn(usize) -> bool + Sync,
+    ) -> Result<(), StepError> {
+        match reduce::first_idx(n, |i| !finite(i)) {
             None => Ok(()),
             Some(i) => Err(StepError::NonFinite {
                 quantity,
@@ -484,7 +478,7 @@ impl Simulation {
             return Ok(());
         };
         // A density that is not finite anywhere is the error to report, before compression.
-        self.check_finite_densities()?;
+        self.check_finite("density", density.len(), |i| density[i].is_finite())?;
         let (id, step, time, rest) = (self.particles.id[i], self.step + 1, self.time, rest[of(i)]);
         Err(if density[i] <= 0.0 {
             StepError::NonPositiveDensity {
@@ -770,7 +764,8 @@ impl Simulation {
         // magnitude infinite, and only then is the first such particle looked for.
         self.last_max_accel = max_acceleration(&self.particles.a);
         if !self.last_max_accel.is_finite() {
-            self.check_finite("acceleration", &self.particles.a)?;
+            let a = &self.particles.a;
+            self.check_finite("acceleration", a.len(), |i| a[i].is_finite())?;
         }
         checks += t.elapsed();
 
