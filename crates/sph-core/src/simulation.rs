@@ -710,7 +710,19 @@ impl Simulation {
     /// are those of the last good step; after the other errors the particles are partially
     /// advanced (re-sorted, densities recomputed, possibly velocities) and must not be written
     /// out as a valid frame. Stepping again repeats the error.
+    ///
+    /// Called from outside a rayon pool, the step runs on a worker of the global pool: its
+    /// parallel passes then fork inside the pool, instead of each being a job sent in from
+    /// outside that wakes a worker and then the caller (two cross-thread wake-ups per pass).
     pub fn step(&mut self) -> Result<StepReport, StepError> {
+        if rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| self.step_on_worker());
+        }
+        self.step_on_worker()
+    }
+
+    /// [`Self::step`], on a rayon worker thread.
+    fn step_on_worker(&mut self) -> Result<StepReport, StepError> {
         let t = Instant::now();
         let dt = self.next_dt()?;
         // The particles change from here on, also when the step fails.

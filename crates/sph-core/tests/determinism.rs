@@ -36,3 +36,52 @@ fn bitwise_identical_for_1_2_4_threads() {
         );
     }
 }
+
+/// Records the rayon worker each call runs on (`None`: a thread outside every pool).
+struct WorkerProbe(std::sync::Arc<std::sync::Mutex<Vec<Option<usize>>>>);
+
+impl sph_core::Pass for WorkerProbe {
+    fn name(&self) -> &'static str {
+        "worker probe"
+    }
+    fn stage(&self) -> sph_core::Stage {
+        sph_core::Stage::BeforeDensity
+    }
+    fn run(
+        &mut self,
+        _: &sph_core::StepContext<'_>,
+        _: &mut sph_core::Particles,
+    ) -> Result<sph_core::PassOutcome, sph_core::StepError> {
+        self.0.lock().unwrap().push(rayon::current_thread_index());
+        Ok(sph_core::PassOutcome::default())
+    }
+}
+
+/// `Simulation::step` called from a thread outside every rayon pool runs on a worker of the
+/// global pool (so its passes fork inside the pool), with the bits of steps run inside a pool.
+#[test]
+fn a_step_called_outside_a_pool_runs_on_a_worker_with_the_same_bits() {
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let mut sim = martin_moyce_sim(martin_moyce(12, 0.2), 0.2);
+    sim.add_pass(Box::new(WorkerProbe(seen.clone())));
+    let outside = std::thread::spawn(move || {
+        for _ in 0..150 {
+            sim.step().unwrap();
+        }
+        sim
+    })
+    .join()
+    .unwrap();
+    let seen = seen.lock().unwrap();
+    assert_eq!(seen.len(), 150);
+    assert!(
+        seen.iter().all(Option::is_some),
+        "a step ran off the pool: {seen:?}"
+    );
+    let inside = run(2);
+    let p = outside.particles();
+    assert!(
+        p.x == inside.0 && p.v == inside.1 && p.density == inside.2,
+        "a step called outside a pool gives other bits"
+    );
+}
