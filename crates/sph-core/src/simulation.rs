@@ -8,9 +8,9 @@ use crate::continuity::advance_density;
 use crate::density::density_and_pressure;
 use crate::error::StepError;
 use crate::force::{internal_forces, max_acceleration};
-use crate::grid::{NeighborGrid, NeighborLists, Neighbors, RelativeDisplacement};
+use crate::grid::{BuildPositions, NeighborGrid, NeighborLists, Neighbors, RelativeDisplacement};
 use crate::kernel::Kernel;
-use crate::math::{Real, Vec3};
+use crate::math::Real;
 use crate::multifluid::MaterialTable;
 use crate::params::{
     BoundaryModel, DensityMethod, LayerParams, NegativePressure, SimParams, TimeStepping,
@@ -570,13 +570,16 @@ impl Simulation {
             // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
             // pairs out of range (compact kernels: they add exactly zero).
             if adami {
-                self.wall_to_fluid = wall.built().transpose(self.boundary.len());
+                self.wall_to_fluid = wall.built_transposed(self.boundary.len());
             }
             (self.neighbors, self.boundary_neighbors) = (fluid, wall);
             self.verlet = (skin > 0.0).then(|| {
                 // The positions' buffer of the last lists is reused.
-                let mut x0 = self.verlet.take().map_or_else(Vec::new, |v| v.x);
-                x0.clone_from(x);
+                let mut x0 = self
+                    .verlet
+                    .take()
+                    .map_or_else(BuildPositions::default, |v| v.x);
+                x0.set(self.params.domain.min, x);
                 Verlet {
                     x: x0,
                     skin,
@@ -899,7 +902,7 @@ type LayerClass = fn(&[Layer], usize) -> usize;
 /// [`NeighborLists::build_verlet`]): the positions they were built at, the skin, the largest
 /// pair radius, and the check of their relative displacements.
 struct Verlet {
-    x: Vec<Vec3>,
+    x: BuildPositions,
     skin: Real,
     radius: Real,
     check: RelativeDisplacement,
@@ -907,7 +910,7 @@ struct Verlet {
 
 impl Verlet {
     fn memory_bytes(&self) -> usize {
-        self.x.capacity() * std::mem::size_of::<Vec3>() + self.check.memory_bytes()
+        self.x.memory_bytes() + self.check.memory_bytes()
     }
 }
 

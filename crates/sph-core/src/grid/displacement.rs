@@ -27,6 +27,51 @@ const MAX_REACH: i32 = 2;
 /// No box in this cell (the slot table's empty entry).
 const EMPTY: u32 = u32::MAX;
 
+/// The positions lists were built at, in single precision relative to an origin (12 bytes a
+/// point instead of 24), with the largest rounding error of a coordinate:
+/// [`RelativeDisplacement::lists_hold`] widens its test by it.
+#[derive(Clone, Debug, Default)]
+pub struct BuildPositions {
+    origin: Vec3,
+    x: Vec<[f32; 3]>,
+    round: Real,
+}
+
+impl BuildPositions {
+    /// Stores `x` relative to `origin` (e.g. the domain's lower corner), reusing the buffer.
+    pub fn set(&mut self, origin: Vec3, x: &[Vec3]) {
+        self.origin = origin;
+        self.x.clear();
+        self.x
+            .extend(x.iter().map(|&p| (p - origin).as_vec3().to_array()));
+        self.round = (0..x.len())
+            .into_par_iter()
+            .map(|i| (x[i] - self.get(i)).abs().max_element())
+            .reduce(|| 0.0, Real::max);
+    }
+
+    /// Position `i` as stored.
+    #[inline]
+    pub fn get(&self, i: usize) -> Vec3 {
+        self.origin + glam::Vec3::from_array(self.x[i]).as_dvec3()
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// `true` without points.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.x.capacity() * std::mem::size_of::<[f32; 3]>()
+    }
+}
+
 /// The cells of a build grid that hold points or static points, with the displacement box of
 /// each cell with points; made at a rebuild ([`RelativeDisplacement::new`]), checked every
 /// step ([`RelativeDisplacement::lists_hold`]).
@@ -69,17 +114,23 @@ impl RelativeDisplacement {
     /// updated with, in the store order of then) still hold at `x`: every pair within
     /// `radius` is in them and every sure pair still within `radius` (see the module doc).
     /// `radius` is the largest pair radius of the lists. A margin of `1e-9` of the skin
-    /// covers round-off.
+    /// covers round-off; the rounding of the stored `x0` (at most `e` per coordinate, so
+    /// `sqrt(3) e` per displacement) is taken off the skin twice, once per point of a pair,
+    /// and added to `D`.
     pub fn lists_hold(
         &mut self,
         grid: &NeighborGrid,
         x: &[Vec3],
-        x0: &[Vec3],
+        x0: &BuildPositions,
         radius: Real,
         skin: Real,
     ) -> bool {
         let domain = grid.domain();
-        let s = skin * (1.0 - 1e-9);
+        let e = Real::sqrt(3.0) * x0.round;
+        let s = skin * (1.0 - 1e-9) - 2.0 * e;
+        if s <= 0.0 {
+            return false;
+        }
         self.boxes
             .par_iter_mut()
             .zip(self.cells.par_iter())
@@ -90,7 +141,7 @@ impl RelativeDisplacement {
                     (Vec3::INFINITY, Vec3::NEG_INFINITY)
                 };
                 for &i in grid.cell_points(c) {
-                    let d = domain.separation(x[i as usize], x0[i as usize]);
+                    let d = domain.separation(x[i as usize], x0.get(i as usize));
                     lo = lo.min(d);
                     hi = hi.max(d);
                 }
@@ -109,7 +160,7 @@ impl RelativeDisplacement {
         if !big_d2.is_finite() {
             return false;
         }
-        let reach_len = radius + 2.0 * big_d2.sqrt();
+        let reach_len = radius + 2.0 * (big_d2.sqrt() + e);
         let edge = grid.min_cell_edge();
         let k = (reach_len / edge).ceil() as i32;
         if k > MAX_REACH {
@@ -177,6 +228,13 @@ mod tests {
     use crate::domain::Domain;
     use crate::grid::{NeighborLists, Neighbors};
     use crate::rng::SplitMix64;
+
+    /// `x0` as the solver stores it.
+    fn stored(x0: &[Vec3]) -> BuildPositions {
+        let mut b = BuildPositions::default();
+        b.set(Vec3::splat(-0.25), x0);
+        b
+    }
 
     /// Seeded generator of the tests ([`SplitMix64`]) with a point in a box.
     struct Rng(SplitMix64);
@@ -269,7 +327,7 @@ mod tests {
                             d.wrap(p + mv).clamp(d.min, d.max)
                         })
                         .collect();
-                    if check.lists_hold(&grid, &x, &x0, r, skin) {
+                    if check.lists_hold(&grid, &x, &stored(&x0), r, skin) {
                         held += 1;
                         assert!(
                             lists_exact(d, &x0, &x, &s, r, skin),
@@ -281,8 +339,13 @@ mod tests {
                 let x: Vec<Vec3> = x0.iter().map(|&p| p + Vec3::X * 3.0 * skin).collect();
                 let mut no_walls = grid.clone();
                 no_walls.update(&[]);
-                let ok =
-                    RelativeDisplacement::new(&grid, &no_walls).lists_hold(&grid, &x, &x0, r, skin);
+                let ok = RelativeDisplacement::new(&grid, &no_walls).lists_hold(
+                    &grid,
+                    &x,
+                    &stored(&x0),
+                    r,
+                    skin,
+                );
                 assert!(
                     ok,
                     "a uniform translation of 3 skins held back ({d:?}, seed {seed})"
@@ -291,6 +354,26 @@ mod tests {
         }
         println!("{held} of 240 moves held");
         assert!(held > 20, "only {held} checks held");
+    }
+
+    /// Stored in single precision far from their origin, the build positions cannot resolve
+    /// the skin: the check asks for a rebuild even without a move, instead of trusting them.
+    #[test]
+    fn positions_too_coarse_for_the_skin_ask_for_a_rebuild() {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
+        let (r, skin) = (0.08, 0.008);
+        let (x0, s) = setup(d, 7, r + skin);
+        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+        grid.update(&x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let mut check = RelativeDisplacement::new(&grid, &sgrid);
+        assert!(check.lists_hold(&grid, &x0, &stored(&x0), r, skin));
+        let mut far = BuildPositions::default();
+        // f32 spacing at 1e5 m is 8 mm, so coordinates round by up to 4 mm, half the skin.
+        far.set(Vec3::splat(-1.0e5), &x0);
+        assert!(far.round > 0.25 * skin, "rounding {}", far.round);
+        assert!(!check.lists_hold(&grid, &x0, &far, r, skin));
     }
 
     /// A displacement of one point by just over the skin, with the others still, is caught.
@@ -306,9 +389,9 @@ mod tests {
         let mut check = RelativeDisplacement::new(&grid, &sgrid);
         let mut x = x0.clone();
         x[700] += Vec3::Y * skin * 0.49;
-        assert!(check.lists_hold(&grid, &x, &x0, r, skin));
+        assert!(check.lists_hold(&grid, &x, &stored(&x0), r, skin));
         x[700] = x0[700] + Vec3::Y * skin * 1.01;
-        assert!(!check.lists_hold(&grid, &x, &x0, r, skin));
+        assert!(!check.lists_hold(&grid, &x, &stored(&x0), r, skin));
     }
 
     /// Two slabs closing on each other across an empty column of cells (each moved by 0.6
@@ -353,6 +436,6 @@ mod tests {
             "the move must make new pairs"
         );
         let mut check = RelativeDisplacement::new(&grid, &no_walls);
-        assert!(!check.lists_hold(&grid, &x, &x0, r, skin));
+        assert!(!check.lists_hold(&grid, &x, &stored(&x0), r, skin));
     }
 }

@@ -14,10 +14,12 @@ mod displacement;
 pub mod morton;
 mod neighbor_lists;
 mod neighbors;
+mod packed;
 
-pub use displacement::RelativeDisplacement;
+pub use displacement::{BuildPositions, RelativeDisplacement};
 pub use neighbor_lists::NeighborLists;
 pub use neighbors::{Chunk, Chunks, Neighbors, Pairs};
+pub use packed::{PackedLists, Run};
 
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
@@ -51,8 +53,6 @@ pub struct NeighborGrid {
     cells: Vec<(u32, u32)>,
     /// Linear indices of the non-empty cells, in Morton order.
     occupied: Vec<u32>,
-    /// Scratch: linear cell of each point, by point index.
-    point_cell: Vec<u32>,
 }
 
 /// Reason a grid cannot be built.
@@ -146,7 +146,6 @@ impl NeighborGrid {
             order: Vec::new(),
             cells: vec![(0, 0); total as usize],
             occupied: Vec::new(),
-            point_cell: Vec::new(),
         })
     }
 
@@ -202,9 +201,12 @@ impl NeighborGrid {
             self.cells[c as usize] = (0, 0);
         }
         self.occupied.clear();
-        let mut point_cell = std::mem::take(&mut self.point_cell);
-        point_cell.clear();
-        point_cell.par_extend(x.par_iter().map(|&p| self.linear(self.cell_of(p)) as u32));
+        // The linear cell of each point: allocated per update, not held between them (updates
+        // are rare with Verlet lists; 4 bytes a point).
+        let point_cell: Vec<u32> = x
+            .par_iter()
+            .map(|&p| self.linear(self.cell_of(p)) as u32)
+            .collect();
         for &c in &point_cell {
             let e = &mut self.cells[c as usize].1;
             if *e == 0 {
@@ -237,7 +239,6 @@ impl NeighborGrid {
             self.order[(e.0 + e.1) as usize] = i as u32;
             e.1 += 1;
         }
-        self.point_cell = point_cell;
         self.identity = self.order.iter().enumerate().all(|(k, &o)| o as usize == k);
     }
 
@@ -374,8 +375,7 @@ impl NeighborGrid {
 
     /// Bytes held by the grid.
     pub fn memory_bytes(&self) -> usize {
-        (self.order.capacity() + self.occupied.capacity() + self.point_cell.capacity()) * 4
-            + self.cells.capacity() * 8
+        (self.order.capacity() + self.occupied.capacity()) * 4 + self.cells.capacity() * 8
     }
 }
 

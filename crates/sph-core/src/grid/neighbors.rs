@@ -6,10 +6,12 @@
 //! front into exact lists every step would hold it twice (most of the pairs, ~75 bytes per
 //! particle at 120k); instead a point's neighbours are two slices, the front of its Verlet
 //! list and the tested rest ([`Pairs`]), in the order the exact lists had, so every sum over
-//! them is the same.
+//! them is the same. The fluid Verlet lists are held packed, two bytes a pair
+//! ([`super::PackedLists`]); a point's front is then a packed [`Run`].
 
 use super::NeighborLists;
 use super::cell_lists::{Filter, Image, filter_blocks};
+use super::packed::{PackedLists, Run};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 
@@ -19,7 +21,7 @@ use crate::math::{Real, Vec3};
 #[derive(Clone, Debug, Default)]
 pub struct Neighbors {
     /// The lists of the last build: exact, or Verlet lists of a wider radius.
-    built: NeighborLists,
+    built: Built,
     /// Verlet lists: per point, the sure pairs at the front of its `built` list (empty: none).
     sure: Vec<u32>,
     /// Verlet lists: per point, the pairs behind the sure front that passed the last filter.
@@ -27,11 +29,55 @@ pub struct Neighbors {
     verlet: bool,
 }
 
+/// How the lists of the last build are held.
+#[derive(Clone, Debug)]
+enum Built {
+    Plain(NeighborLists),
+    Packed(PackedLists),
+}
+
+impl Default for Built {
+    fn default() -> Self {
+        Built::Plain(NeighborLists::default())
+    }
+}
+
+impl Built {
+    #[inline(always)]
+    fn of(&self, i: usize) -> Run<'_> {
+        match self {
+            Built::Plain(l) => Run::Plain(l.of(i)),
+            Built::Packed(l) => l.of(i),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Built::Plain(l) => l.len(),
+            Built::Packed(l) => l.len(),
+        }
+    }
+
+    fn pair_count(&self) -> usize {
+        match self {
+            Built::Plain(l) => l.pair_count(),
+            Built::Packed(l) => l.pair_count(),
+        }
+    }
+
+    fn memory_bytes(&self) -> usize {
+        match self {
+            Built::Plain(l) => l.memory_bytes(),
+            Built::Packed(l) => l.memory_bytes(),
+        }
+    }
+}
+
 impl Neighbors {
     /// Exact lists: each point's neighbours are its list.
     pub fn exact(lists: NeighborLists) -> Self {
         Self {
-            built: lists,
+            built: Built::Plain(lists),
             ..Self::default()
         }
     }
@@ -41,16 +87,33 @@ impl Neighbors {
     pub fn verlet(lists: NeighborLists, sure: Vec<u32>) -> Self {
         debug_assert!(sure.is_empty() || sure.len() == lists.len());
         Self {
-            built: lists,
+            built: Built::Plain(lists),
             sure,
             rest: NeighborLists::default(),
             verlet: true,
         }
     }
 
-    /// The lists of the last build (a superset of the neighbours for Verlet lists).
-    pub fn built(&self) -> &NeighborLists {
-        &self.built
+    /// [`Neighbors::verlet`] holding the lists packed, two bytes a pair ([`PackedLists`]).
+    pub fn verlet_packed(lists: &NeighborLists, sure: Vec<u32>) -> Self {
+        debug_assert!(sure.is_empty() || sure.len() == lists.len());
+        Self {
+            built: Built::Packed(PackedLists::pack(lists)),
+            sure,
+            rest: NeighborLists::default(),
+            verlet: true,
+        }
+    }
+
+    /// [`NeighborLists::transpose`] of the lists of the last build (a superset of the
+    /// neighbours for Verlet lists).
+    pub fn built_transposed(&self, n_targets: usize) -> NeighborLists {
+        NeighborLists::transpose_of(self.len(), n_targets, |i| self.built.of(i))
+    }
+
+    /// Number of pairs in the lists of the last build (Verlet lists: the candidates).
+    pub fn built_pair_count(&self) -> usize {
+        self.built.pair_count()
     }
 
     /// Neighbours of point `i`.
@@ -65,13 +128,13 @@ impl Neighbors {
         }
         let sure = self.sure.get(i).map_or(0, |&s| s as usize);
         Pairs {
-            head: &list[..sure],
+            head: list.split_at(sure).0,
             tail: self.rest.of(i),
         }
     }
 
     /// The untested front of each list and the candidates behind it (exact lists: all, none).
-    pub(super) fn split(&self, i: usize) -> (&[u32], &[u32]) {
+    pub(super) fn split(&self, i: usize) -> (Run<'_>, Run<'_>) {
         let sure = self.sure.get(i).map_or(0, |&s| s as usize);
         self.built.of(i).split_at(sure)
     }
@@ -152,7 +215,7 @@ impl Neighbors {
 /// Verlet list, then the filtered rest; exact lists have an empty second one).
 #[derive(Clone, Copy, Debug)]
 pub struct Pairs<'a> {
-    head: &'a [u32],
+    head: Run<'a>,
     tail: &'a [u32],
 }
 
@@ -171,14 +234,8 @@ impl<'a> Pairs<'a> {
 
     /// The neighbours in order.
     #[inline]
-    pub fn iter(&self) -> std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>> {
-        self.head.iter().chain(self.tail)
-    }
-
-    /// The two slices, in order.
-    #[inline]
-    pub fn parts(&self) -> [&'a [u32]; 2] {
-        [self.head, self.tail]
+    pub fn iter(&self) -> std::iter::Chain<Run<'a>, std::iter::Copied<std::slice::Iter<'a, u32>>> {
+        self.head.chain(self.tail.iter().copied())
     }
 
     /// The neighbours `N` at a time, the last chunk shorter: the chunks of the two slices
@@ -188,19 +245,19 @@ impl<'a> Pairs<'a> {
     pub fn chunks<const N: usize>(self) -> Chunks<'a, N> {
         Chunks {
             head: self.head,
-            tail: self.tail,
+            tail: Run::Plain(self.tail),
         }
     }
 
     /// The neighbours as one vector.
     pub fn to_vec(&self) -> Vec<u32> {
-        [self.head, self.tail].concat()
+        self.iter().collect()
     }
 }
 
 impl<'a> IntoIterator for Pairs<'a> {
-    type Item = &'a u32;
-    type IntoIter = std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>>;
+    type Item = u32;
+    type IntoIter = std::iter::Chain<Run<'a>, std::iter::Copied<std::slice::Iter<'a, u32>>>;
     #[inline]
     fn into_iter(self) -> Self::IntoIter {
         self.iter()
@@ -209,8 +266,8 @@ impl<'a> IntoIterator for Pairs<'a> {
 
 /// Iterator of [`Pairs::chunks`].
 pub struct Chunks<'a, const N: usize> {
-    head: &'a [u32],
-    tail: &'a [u32],
+    head: Run<'a>,
+    tail: Run<'a>,
 }
 
 /// Up to `N` neighbour indices; dereferences to the slice of them.
@@ -276,30 +333,25 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
         if self.head.is_empty() {
             self.head = std::mem::take(&mut self.tail);
         }
-        let mut idx = [0u32; N];
-        // The common case, a whole chunk from one slice: a copy of constant length (inline
+        // The common case, a whole chunk from one run: a copy of constant length (inline
         // moves; the copy of variable length before compiled to two calls to `memcpy` per
         // chunk).
-        if let Some((whole, rest)) = self.head.split_first_chunk::<N>() {
-            self.head = rest;
-            return Some(Chunk {
-                idx: *whole,
-                len: N,
-            });
+        if let Some(idx) = self.head.take_chunk::<N>() {
+            return Some(Chunk { idx, len: N });
         }
-        // The end of the first slice, then the start of the second, one index at a time.
+        // The end of the first run, then the start of the second, one index at a time.
+        let mut idx = [0u32; N];
         let mut len = 0;
         while len < N {
-            let slice = if self.head.is_empty() {
+            let run = if self.head.is_empty() {
                 &mut self.tail
             } else {
                 &mut self.head
             };
-            let Some((&j, rest)) = slice.split_first() else {
+            let Some(j) = run.pop() else {
                 break;
             };
             idx[len] = j;
-            *slice = rest;
             len += 1;
         }
         (len > 0).then_some(Chunk { idx, len })
@@ -316,13 +368,13 @@ mod tests {
         for cut in 0..=all.len() {
             for end in cut..=all.len() {
                 let p = Pairs {
-                    head: &all[..cut],
+                    head: Run::Plain(&all[..cut]),
                     tail: &all[cut..end],
                 };
                 let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
                 let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
                 assert_eq!(got, want, "cut {cut} end {end}");
-                assert_eq!(p.iter().copied().collect::<Vec<_>>(), all[..end]);
+                assert_eq!(p.iter().collect::<Vec<_>>(), all[..end]);
                 assert_eq!(p.len(), end);
             }
         }
