@@ -359,7 +359,7 @@ impl Simulation {
         v
     }
 
-    /// Bytes held by particles, boundary, grid and neighbour lists.
+    /// Bytes held by particles, boundary, grids, neighbour lists and the step's scratch.
     pub fn memory_bytes(&self) -> usize {
         self.particles.memory_bytes()
             + self.boundary.memory_bytes()
@@ -368,7 +368,9 @@ impl Simulation {
             + self.neighbors.memory_bytes()
             + self.boundary_neighbors.memory_bytes()
             + self.wall_to_fluid.memory_bytes()
-            + self.p_over_rho2.capacity() * std::mem::size_of::<Real>()
+            + (self.p_over_rho2.capacity() + self.rest_volume.capacity())
+                * std::mem::size_of::<Real>()
+            + self.status.capacity()
             + self.verlet.as_ref().map_or(0, Verlet::memory_bytes)
     }
 

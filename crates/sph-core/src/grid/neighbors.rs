@@ -23,7 +23,7 @@ pub struct Neighbors {
     /// The lists of the last build: exact, or Verlet lists of a wider radius.
     built: Built,
     /// Verlet lists: per point, the sure pairs at the front of its `built` list (empty: none).
-    sure: Vec<u32>,
+    sure: Vec<u16>,
     /// Verlet lists: per point, the pairs behind the sure front that passed the last filter.
     rest: NeighborLists,
     verlet: bool,
@@ -85,21 +85,25 @@ impl Neighbors {
     /// Superset lists to be filtered ([`Neighbors::filter_with_static`]) before use; the first
     /// `sure[i]` pairs of list `i` are kept untested (`sure` empty: every pair is tested).
     pub fn verlet(lists: NeighborLists, sure: Vec<u32>) -> Self {
-        debug_assert!(sure.is_empty() || sure.len() == lists.len());
-        Self {
-            built: Built::Plain(lists),
-            sure,
-            rest: NeighborLists::default(),
-            verlet: true,
-        }
+        Self::with_sure(Built::Plain(lists), sure)
     }
 
     /// [`Neighbors::verlet`] holding the lists packed, two bytes a pair ([`PackedLists`]).
     pub fn verlet_packed(lists: &NeighborLists, sure: Vec<u32>) -> Self {
-        debug_assert!(sure.is_empty() || sure.len() == lists.len());
+        Self::with_sure(Built::Packed(PackedLists::pack(lists)), sure)
+    }
+
+    /// Verlet lists `built` with sure fronts `sure`, held as `u16` counts: a front longer
+    /// than `u16::MAX` is cut there, and the filter tests the pairs behind the cut (the front
+    /// only spares tests).
+    fn with_sure(built: Built, sure: Vec<u32>) -> Self {
+        debug_assert!(sure.is_empty() || sure.len() == built.len());
         Self {
-            built: Built::Packed(PackedLists::pack(lists)),
-            sure,
+            built,
+            sure: sure
+                .iter()
+                .map(|&s| s.min(u16::MAX.into()) as u16)
+                .collect(),
             rest: NeighborLists::default(),
             verlet: true,
         }
@@ -160,7 +164,7 @@ impl Neighbors {
 
     /// Bytes held by the lists, the sure counts and the filtered rest.
     pub fn memory_bytes(&self) -> usize {
-        self.built.memory_bytes() + self.sure.capacity() * 4 + self.rest.memory_bytes()
+        self.built.memory_bytes() + self.sure.capacity() * 2 + self.rest.memory_bytes()
     }
 
     /// Filters Verlet lists (of [`NeighborLists::build_verlet`], or any superset lists of
@@ -361,6 +365,24 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A front longer than a `u16` count is cut; the pairs behind the cut are tested and kept.
+    #[test]
+    fn a_sure_front_longer_than_u16_is_cut_and_the_rest_tested() {
+        let n = 70_001;
+        let x = vec![Vec3::ZERO; n];
+        let mut lists = vec![Vec::new(); n];
+        lists[0] = (1..n as u32).collect::<Vec<_>>();
+        let mut sure = vec![0; n];
+        sure[0] = n as u32 - 1;
+        let mut fluid = Neighbors::verlet_packed(&NeighborLists::from_lists(lists), sure);
+        let mut walls = Neighbors::verlet(NeighborLists::from_lists(vec![Vec::new(); n]), vec![]);
+        let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+        Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &[0.1], &[]);
+        assert_eq!(fluid.of(0).len(), n - 1);
+        assert!(fluid.of(0).iter().eq(1..n as u32));
+        assert_eq!(fluid.pair_count(), n - 1);
+    }
 
     #[test]
     fn chunks_cross_the_two_slices_as_one_list() {
