@@ -204,10 +204,7 @@ impl NeighborLists {
         let (fluid, stat, [sf, ss]) =
             Self::build_with_static_sure(grid, x, class, &wide, static_grid, static_x, sure);
         if skin > 0.0 {
-            (
-                Neighbors::verlet_packed(&fluid, sf),
-                Neighbors::verlet(stat, ss),
-            )
+            (Neighbors::verlet(fluid, sf), Neighbors::verlet(stat, ss))
         } else {
             (Neighbors::exact(fluid), Neighbors::exact(stat))
         }

@@ -88,9 +88,12 @@ impl Neighbors {
         Self::with_sure(Built::Plain(lists), sure)
     }
 
-    /// [`Neighbors::verlet`] holding the lists packed, two bytes a pair ([`PackedLists`]).
-    pub fn verlet_packed(lists: &NeighborLists, sure: Vec<u32>) -> Self {
-        Self::with_sure(Built::Packed(PackedLists::pack(lists)), sure)
+    /// Holds the lists of the last build packed, two bytes a pair ([`PackedLists`]); the
+    /// same pairs in the same order.
+    pub fn pack(&mut self) {
+        if let Built::Plain(lists) = &self.built {
+            self.built = Built::Packed(PackedLists::pack(lists));
+        }
     }
 
     /// Verlet lists `built` with sure fronts `sure`, held as `u16` counts: a front longer
@@ -334,14 +337,17 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
 
     #[inline(always)]
     fn next(&mut self) -> Option<Chunk<N>> {
-        if self.head.is_empty() {
-            self.head = std::mem::take(&mut self.tail);
-        }
         // The common case, a whole chunk from one run: a copy of constant length (inline
         // moves; the copy of variable length before compiled to two calls to `memcpy` per
-        // chunk).
+        // chunk), one match on the run per chunk.
         if let Some(idx) = self.head.take_chunk::<N>() {
             return Some(Chunk { idx, len: N });
+        }
+        if self.head.is_empty() {
+            self.head = std::mem::take(&mut self.tail);
+            if let Some(idx) = self.head.take_chunk::<N>() {
+                return Some(Chunk { idx, len: N });
+            }
         }
         // The end of the first run, then the start of the second, one index at a time.
         let mut idx = [0u32; N];
@@ -375,7 +381,8 @@ mod tests {
         lists[0] = (1..n as u32).collect::<Vec<_>>();
         let mut sure = vec![0; n];
         sure[0] = n as u32 - 1;
-        let mut fluid = Neighbors::verlet_packed(&NeighborLists::from_lists(lists), sure);
+        let mut fluid = Neighbors::verlet(NeighborLists::from_lists(lists), sure);
+        fluid.pack();
         let mut walls = Neighbors::verlet(NeighborLists::from_lists(vec![Vec::new(); n]), vec![]);
         let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &[0.1], &[]);

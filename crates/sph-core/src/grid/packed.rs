@@ -162,6 +162,12 @@ impl<'a> Run<'a> {
     /// Takes the first `N` indices, if there are `N`.
     #[inline(always)]
     pub fn take_chunk<const N: usize>(&mut self) -> Option<[u32; N]> {
+        // The fluid lists' case first: one compare and branch.
+        if let Run::Offsets { base, slots } = self {
+            let (whole, rest) = slots.split_first_chunk::<N>()?;
+            *slots = rest;
+            return Some(whole.map(|o| *base + u32::from(o)));
+        }
         match self {
             Run::Plain(s) => {
                 let (whole, rest) = s.split_first_chunk::<N>()?;
