@@ -48,9 +48,9 @@ fn main() {
     println!(
         "build: {} fluid particles, {} candidates kept, fastest of {calls}: {best:.3} ms",
         x.len(),
-        lists.built_pair_count() + walls.built_pair_count()
+        lists.built().pair_count() + walls.built().pair_count()
     );
-    let candidates = lists.built_pair_count() + walls.built_pair_count();
+    let candidates = lists.built().pair_count() + walls.built().pair_count();
     let mut best = Real::INFINITY;
     for _ in 0..calls {
         let t = Instant::now();

@@ -21,10 +21,6 @@ fn main() {
         sim.set_neighbor_skin(s.parse().expect("SKIN"))
             .expect("valid skin");
     }
-    // PACK=1: fluid Verlet lists packed, two bytes a pair (`SimParams::pack_neighbor_lists`).
-    if std::env::var("PACK").is_ok_and(|v| v == "1") {
-        sim.set_pack_neighbor_lists(true);
-    }
     let skin = sim.params().neighbor_skin;
     for _ in 0..warmup {
         sim.step().expect("stable");

@@ -189,12 +189,6 @@ pub struct SimParams {
     /// in the collapse 50.4 against 51.0 (twice the rebuilds, each filter a third cheaper),
     /// 472 against 568 bytes per fluid particle.
     pub neighbor_skin: Real,
-    /// Hold the fluid Verlet lists packed, two bytes a pair instead of four
-    /// ([`crate::grid::PackedLists`]; default off). Same pairs, same order, same results:
-    /// dam break at 118k, 375 -> 288 bytes per fluid particle with the `f32` build positions
-    /// of session 14, for about 10 % more instructions in the density and force loops
-    /// (callgrind) and ~10 % more time per step on one thread (session 14).
-    pub pack_neighbor_lists: bool,
     /// Jacobi sweeps of the zeroth-order pressure-gradient correction at a Large/Small layer
     /// interface ([`crate::interface`]; 0 = off, the default). The correction keeps every pair
     /// force antisymmetric. Single-fluid scenes only.
@@ -271,7 +265,6 @@ impl SimParams {
             boundary_model: BoundaryModel::default(),
             resort_every: 1,
             neighbor_skin: 0.1,
-            pack_neighbor_lists: false,
             interface_sweeps: 0,
         }
     }

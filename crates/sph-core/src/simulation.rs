@@ -202,13 +202,6 @@ impl Simulation {
         Ok(())
     }
 
-    /// Holds the fluid Verlet lists packed from the next rebuild on (which it forces);
-    /// [`SimParams::pack_neighbor_lists`].
-    pub fn set_pack_neighbor_lists(&mut self, on: bool) {
-        self.params.pack_neighbor_lists = on;
-        self.verlet = None;
-    }
-
     fn set_grid(&mut self, grid: NeighborGrid, cell: (Real, Real)) {
         let mut boundary_grid = grid.clone();
         boundary_grid.update(&self.boundary.x);
@@ -579,12 +572,9 @@ impl Simulation {
             // The wall pressure takes the wall-to-fluid lists of the rebuild and skips the
             // pairs out of range (compact kernels: they add exactly zero).
             if adami {
-                self.wall_to_fluid = wall.built_transposed(self.boundary.len());
+                self.wall_to_fluid = wall.built().transpose(self.boundary.len());
             }
             (self.neighbors, self.boundary_neighbors) = (fluid, wall);
-            if self.params.pack_neighbor_lists {
-                self.neighbors.pack();
-            }
             self.verlet = (skin > 0.0).then(|| {
                 // The positions' buffer of the last lists is reused.
                 let mut x0 = self

@@ -76,38 +76,3 @@ fn skin_lists_are_thread_count_independent_and_match_rebuilt_lists() {
     // Round-off only: far below the 2 cm spacing.
     assert!(worst < 1e-4, "largest position difference {worst} m");
 }
-
-/// Packed lists (`SimParams::pack_neighbor_lists`) hold the same pairs in the same order:
-/// the same bits as plain lists, through 300 steps with rebuilds, and less memory.
-#[test]
-fn packed_lists_give_the_bits_of_plain_lists_in_less_memory() {
-    let run = |packed: bool| {
-        let mut sim = dam_break();
-        sim.set_pack_neighbor_lists(packed);
-        for _ in 0..300 {
-            sim.step().unwrap();
-        }
-        (
-            sim.particles().x.clone(),
-            sim.particles().v.clone(),
-            sim.neighbor_rebuilds(),
-            sim.memory_bytes(),
-        )
-    };
-    let (plain, packed) = (run(false), run(true));
-    assert!(
-        plain.2 > 1,
-        "{} rebuilds: the lists were never rebuilt",
-        plain.2
-    );
-    assert!(
-        plain.0 == packed.0 && plain.1 == packed.1,
-        "packed lists change the results"
-    );
-    assert!(
-        packed.3 < plain.3,
-        "packed {} bytes, plain {}",
-        packed.3,
-        plain.3
-    );
-}

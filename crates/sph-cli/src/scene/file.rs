@@ -171,9 +171,6 @@ pub struct FluidFile {
     /// Verlet skin of the neighbour lists as a fraction of the support (default 0.1; 0 builds
     /// the lists every step, for the least memory; [`sph_core::SimParams::neighbor_skin`]).
     pub neighbor_skin: Option<f64>,
-    /// Hold the fluid neighbour lists in two bytes a pair (default false: less memory, ~10 %
-    /// slower pair loops; [`sph_core::SimParams::pack_neighbor_lists`]).
-    pub pack_neighbor_lists: Option<bool>,
     /// Jacobi sweeps of the pressure-gradient correction at a Large/Small interface (default
     /// 0 = off; [`sph_core::SimParams::interface_sweeps`]).
     pub interface_sweeps: Option<u32>,

@@ -618,7 +618,6 @@ pub(super) fn validate(file: SceneFile, toml: String) -> Result<Scene, SceneErro
     };
     params.support_factor = support_factor;
     params.neighbor_skin = neighbor_skin;
-    params.pack_neighbor_lists = f.pack_neighbor_lists.unwrap_or(false);
     params.interface_sweeps = interface_sweeps;
     params.split_count = split_count;
     params.gravity = gravity;

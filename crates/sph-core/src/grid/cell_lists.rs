@@ -504,16 +504,16 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
             let mut len = len0;
             if self.single {
                 let lim = r2[ci * nc];
-                cand.for_each(|j| {
+                for &j in cand {
                     idx[len] = j;
                     len += usize::from(d2(xi, x[j as usize]) < lim);
-                });
+                }
             } else {
                 let row = &r2[ci * nc..(ci + 1) * nc];
-                cand.for_each(|j| {
+                for &j in cand {
                     idx[len] = j;
                     len += usize::from(d2(xi, x[j as usize]) < row[class(j as usize)]);
-                });
+                }
             }
             idx.truncate(len);
             counts.push((len - len0) as u32);
@@ -521,10 +521,10 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
             let len0 = sidx.len();
             sidx.resize(len0 + cand.len(), 0);
             let mut len = len0;
-            cand.for_each(|b| {
+            for &b in cand {
                 sidx[len] = b;
                 len += usize::from(d2(xi, self.static_x[b as usize]) < ri * ri);
-            });
+            }
             sidx.truncate(len);
             scounts.push((len - len0) as u32);
         }

@@ -14,12 +14,10 @@ mod displacement;
 pub mod morton;
 mod neighbor_lists;
 mod neighbors;
-mod packed;
 
 pub use displacement::{BuildPositions, RelativeDisplacement};
 pub use neighbor_lists::NeighborLists;
 pub use neighbors::{Chunk, Chunks, Neighbors, Pairs};
-pub use packed::{PackedLists, Run};
 
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};

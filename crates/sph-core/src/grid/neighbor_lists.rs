@@ -349,26 +349,17 @@ impl NeighborLists {
     /// queries `targets` would list, in another order. (Sorting each list into that build's
     /// cell-visiting order took as long as the cell walk of the rebuild; nothing needs it.)
     pub fn transpose(&self, n_targets: usize) -> Self {
-        Self::transpose_of(self.len(), n_targets, |i| self.of(i).iter().copied())
-    }
-
-    /// [`NeighborLists::transpose`] of the `n` lists `of(0), of(1), ...`.
-    pub(super) fn transpose_of<I: Iterator<Item = u32>>(
-        n: usize,
-        n_targets: usize,
-        of: impl Fn(usize) -> I,
-    ) -> Self {
         let mut offsets = vec![0u32; n_targets + 1];
-        for b in (0..n).flat_map(&of) {
+        for &b in &self.indices {
             offsets[b as usize + 1] += 1;
         }
         for b in 0..n_targets {
             offsets[b + 1] += offsets[b];
         }
         let mut cursor = offsets.clone();
-        let mut indices = vec![0u32; offsets[n_targets] as usize];
-        for i in 0..n {
-            for b in of(i) {
+        let mut indices = vec![0u32; self.indices.len()];
+        for i in 0..self.len() {
+            for &b in self.of(i) {
                 let c = &mut cursor[b as usize];
                 indices[*c as usize] = i as u32;
                 *c += 1;
@@ -386,8 +377,34 @@ impl NeighborLists {
 
     /// [`NeighborLists::assemble`] into the buffers of `self`.
     pub(super) fn assemble_from(&mut self, n: usize, blocks: Vec<Block>) {
-        push_offsets(n, blocks.iter().flat_map(|(c, _)| c), &mut self.offsets);
-        concat_blocks(blocks.iter().map(|(_, idx)| &idx[..]), &mut self.indices);
+        self.offsets.clear();
+        self.offsets.reserve(n + 1);
+        self.offsets.push(0u32);
+        let mut o = 0u32;
+        for (counts, _) in &blocks {
+            for &c in counts {
+                o += c;
+                self.offsets.push(o);
+            }
+        }
+        self.indices.clear();
+        let o = o as usize;
+        if self.indices.capacity() < o {
+            // A little headroom, not `Vec`'s doubling: the pair count drifts up by a few
+            // pairs from step to step, and doubling would hold twice the lists.
+            self.indices.reserve_exact(o + o / 64);
+        }
+        self.indices.resize(o, 0);
+        let mut rest: &mut [u32] = &mut self.indices;
+        let mut dst = Vec::with_capacity(blocks.len());
+        for (_, idx) in &blocks {
+            let (d, tail) = rest.split_at_mut(idx.len());
+            dst.push(d);
+            rest = tail;
+        }
+        dst.into_par_iter()
+            .zip(blocks.par_iter())
+            .for_each(|(d, (_, idx))| d.copy_from_slice(idx));
     }
 
     /// The lists `lists`, in order (tests).
@@ -422,45 +439,6 @@ impl NeighborLists {
     pub fn memory_bytes(&self) -> usize {
         (self.offsets.capacity() + self.indices.capacity()) * 4
     }
-}
-
-/// The CSR offsets of `n` lists of `counts` entries into `out`: `0, c0, c0 + c1, ...`.
-pub(super) fn push_offsets<'b>(
-    n: usize,
-    counts: impl Iterator<Item = &'b u32>,
-    out: &mut Vec<u32>,
-) {
-    out.clear();
-    out.reserve(n + 1);
-    out.push(0u32);
-    let mut o = 0u32;
-    for &c in counts {
-        o += c;
-        out.push(o);
-    }
-}
-
-/// Concatenates `blocks` into `out`, in order, copying the blocks in parallel; reuses the
-/// buffer of `out` (a little headroom, not `Vec`'s doubling: the pair count drifts up by a
-/// few pairs from step to step, and doubling would hold twice the lists).
-pub(super) fn concat_blocks<'b, T: Copy + Default + Send + Sync + 'b>(
-    blocks: impl Iterator<Item = &'b [T]> + Clone,
-    out: &mut Vec<T>,
-) {
-    let o: usize = blocks.clone().map(<[T]>::len).sum();
-    out.clear();
-    if out.capacity() < o {
-        out.reserve_exact(o + o / 64);
-    }
-    out.resize(o, T::default());
-    let mut rest: &mut [T] = out;
-    let mut dst = Vec::new();
-    for b in blocks {
-        let (d, tail) = rest.split_at_mut(b.len());
-        dst.push((d, b));
-        rest = tail;
-    }
-    dst.into_par_iter().for_each(|(d, b)| d.copy_from_slice(b));
 }
 
 #[cfg(test)]

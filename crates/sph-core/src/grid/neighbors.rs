@@ -6,12 +6,10 @@
 //! front into exact lists every step would hold it twice (most of the pairs, ~75 bytes per
 //! particle at 120k); instead a point's neighbours are two slices, the front of its Verlet
 //! list and the tested rest ([`Pairs`]), in the order the exact lists had, so every sum over
-//! them is the same. The fluid Verlet lists are held packed, two bytes a pair
-//! ([`super::PackedLists`]); a point's front is then a packed [`Run`].
+//! them is the same.
 
 use super::NeighborLists;
 use super::cell_lists::{Filter, Image, filter_blocks};
-use super::packed::{PackedLists, Run};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 
@@ -21,7 +19,7 @@ use crate::math::{Real, Vec3};
 #[derive(Clone, Debug, Default)]
 pub struct Neighbors {
     /// The lists of the last build: exact, or Verlet lists of a wider radius.
-    built: Built,
+    built: NeighborLists,
     /// Verlet lists: per point, the sure pairs at the front of its `built` list (empty: none).
     sure: Vec<u16>,
     /// Verlet lists: per point, the pairs behind the sure front that passed the last filter.
@@ -29,80 +27,24 @@ pub struct Neighbors {
     verlet: bool,
 }
 
-/// How the lists of the last build are held.
-#[derive(Clone, Debug)]
-enum Built {
-    Plain(NeighborLists),
-    Packed(PackedLists),
-}
-
-impl Default for Built {
-    fn default() -> Self {
-        Built::Plain(NeighborLists::default())
-    }
-}
-
-impl Built {
-    #[inline(always)]
-    fn of(&self, i: usize) -> Run<'_> {
-        match self {
-            Built::Plain(l) => Run::Plain(l.of(i)),
-            Built::Packed(l) => l.of(i),
-        }
-    }
-
-    fn len(&self) -> usize {
-        match self {
-            Built::Plain(l) => l.len(),
-            Built::Packed(l) => l.len(),
-        }
-    }
-
-    fn pair_count(&self) -> usize {
-        match self {
-            Built::Plain(l) => l.pair_count(),
-            Built::Packed(l) => l.pair_count(),
-        }
-    }
-
-    fn memory_bytes(&self) -> usize {
-        match self {
-            Built::Plain(l) => l.memory_bytes(),
-            Built::Packed(l) => l.memory_bytes(),
-        }
-    }
-}
-
 impl Neighbors {
     /// Exact lists: each point's neighbours are its list.
     pub fn exact(lists: NeighborLists) -> Self {
         Self {
-            built: Built::Plain(lists),
+            built: lists,
             ..Self::default()
         }
     }
 
     /// Superset lists to be filtered ([`Neighbors::filter_with_static`]) before use; the first
     /// `sure[i]` pairs of list `i` are kept untested (`sure` empty: every pair is tested).
+    ///
+    /// The counts are held as `u16`: a front longer than `u16::MAX` is cut there, and the
+    /// filter tests the pairs behind the cut (the front only spares tests).
     pub fn verlet(lists: NeighborLists, sure: Vec<u32>) -> Self {
-        Self::with_sure(Built::Plain(lists), sure)
-    }
-
-    /// Holds the lists of the last build packed, two bytes a pair ([`PackedLists`]); the
-    /// same pairs in the same order.
-    pub fn pack(&mut self) {
-        if let Built::Plain(lists) = &self.built {
-            self.built = Built::Packed(PackedLists::pack(lists));
-        }
-    }
-
-    /// Verlet lists `built` with sure fronts `sure`, held as `u16` counts: a front longer
-    /// than `u16::MAX` is cut there, and the filter tests the pairs behind the cut (the front
-    /// only spares tests).
-    fn with_sure(built: Built, sure: Vec<u32>) -> Self {
-        debug_assert!(sure.is_empty() || sure.len() == built.len());
+        debug_assert!(sure.is_empty() || sure.len() == lists.len());
         Self {
-            built,
+            built: lists,
             sure: sure
                 .iter()
                 .map(|&s| s.min(u16::MAX.into()) as u16)
@@ -112,15 +54,9 @@ impl Neighbors {
         }
     }
 
-    /// [`NeighborLists::transpose`] of the lists of the last build (a superset of the
-    /// neighbours for Verlet lists).
-    pub fn built_transposed(&self, n_targets: usize) -> NeighborLists {
-        NeighborLists::transpose_of(self.len(), n_targets, |i| self.built.of(i))
-    }
-
-    /// Number of pairs in the lists of the last build (Verlet lists: the candidates).
-    pub fn built_pair_count(&self) -> usize {
-        self.built.pair_count()
+    /// The lists of the last build (a superset of the neighbours for Verlet lists).
+    pub fn built(&self) -> &NeighborLists {
+        &self.built
     }
 
     /// Neighbours of point `i`.
@@ -135,13 +71,13 @@ impl Neighbors {
         }
         let sure = self.sure.get(i).map_or(0, |&s| s as usize);
         Pairs {
-            head: list.split_at(sure).0,
+            head: &list[..sure],
             tail: self.rest.of(i),
         }
     }
 
     /// The untested front of each list and the candidates behind it (exact lists: all, none).
-    pub(super) fn split(&self, i: usize) -> (Run<'_>, Run<'_>) {
+    pub(super) fn split(&self, i: usize) -> (&[u32], &[u32]) {
         let sure = self.sure.get(i).map_or(0, |&s| s as usize);
         self.built.of(i).split_at(sure)
     }
@@ -222,7 +158,7 @@ impl Neighbors {
 /// Verlet list, then the filtered rest; exact lists have an empty second one).
 #[derive(Clone, Copy, Debug)]
 pub struct Pairs<'a> {
-    head: Run<'a>,
+    head: &'a [u32],
     tail: &'a [u32],
 }
 
@@ -241,8 +177,14 @@ impl<'a> Pairs<'a> {
 
     /// The neighbours in order.
     #[inline]
-    pub fn iter(&self) -> std::iter::Chain<Run<'a>, std::iter::Copied<std::slice::Iter<'a, u32>>> {
-        self.head.chain(self.tail.iter().copied())
+    pub fn iter(&self) -> std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>> {
+        self.head.iter().chain(self.tail)
+    }
+
+    /// The two slices, in order.
+    #[inline]
+    pub fn parts(&self) -> [&'a [u32]; 2] {
+        [self.head, self.tail]
     }
 
     /// The neighbours `N` at a time, the last chunk shorter: the chunks of the two slices
@@ -252,19 +194,19 @@ impl<'a> Pairs<'a> {
     pub fn chunks<const N: usize>(self) -> Chunks<'a, N> {
         Chunks {
             head: self.head,
-            tail: Run::Plain(self.tail),
+            tail: self.tail,
         }
     }
 
     /// The neighbours as one vector.
     pub fn to_vec(&self) -> Vec<u32> {
-        self.iter().collect()
+        [self.head, self.tail].concat()
     }
 }
 
 impl<'a> IntoIterator for Pairs<'a> {
-    type Item = u32;
-    type IntoIter = std::iter::Chain<Run<'a>, std::iter::Copied<std::slice::Iter<'a, u32>>>;
+    type Item = &'a u32;
+    type IntoIter = std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>>;
     #[inline]
     fn into_iter(self) -> Self::IntoIter {
         self.iter()
@@ -273,8 +215,8 @@ impl<'a> IntoIterator for Pairs<'a> {
 
 /// Iterator of [`Pairs::chunks`].
 pub struct Chunks<'a, const N: usize> {
-    head: Run<'a>,
-    tail: Run<'a>,
+    head: &'a [u32],
+    tail: &'a [u32],
 }
 
 /// Up to `N` neighbour indices; dereferences to the slice of them.
@@ -337,31 +279,33 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
 
     #[inline(always)]
     fn next(&mut self) -> Option<Chunk<N>> {
-        // The common case, a whole chunk from one run: a copy of constant length (inline
-        // moves; the copy of variable length before compiled to two calls to `memcpy` per
-        // chunk), one match on the run per chunk.
-        if let Some(idx) = self.head.take_chunk::<N>() {
-            return Some(Chunk { idx, len: N });
-        }
         if self.head.is_empty() {
             self.head = std::mem::take(&mut self.tail);
-            if let Some(idx) = self.head.take_chunk::<N>() {
-                return Some(Chunk { idx, len: N });
-            }
         }
-        // The end of the first run, then the start of the second, one index at a time.
         let mut idx = [0u32; N];
+        // The common case, a whole chunk from one slice: a copy of constant length (inline
+        // moves; the copy of variable length before compiled to two calls to `memcpy` per
+        // chunk).
+        if let Some((whole, rest)) = self.head.split_first_chunk::<N>() {
+            self.head = rest;
+            return Some(Chunk {
+                idx: *whole,
+                len: N,
+            });
+        }
+        // The end of the first slice, then the start of the second, one index at a time.
         let mut len = 0;
         while len < N {
-            let run = if self.head.is_empty() {
+            let slice = if self.head.is_empty() {
                 &mut self.tail
             } else {
                 &mut self.head
             };
-            let Some(j) = run.pop() else {
+            let Some((&j, rest)) = slice.split_first() else {
                 break;
             };
             idx[len] = j;
+            *slice = rest;
             len += 1;
         }
         (len > 0).then_some(Chunk { idx, len })
@@ -382,12 +326,11 @@ mod tests {
         let mut sure = vec![0; n];
         sure[0] = n as u32 - 1;
         let mut fluid = Neighbors::verlet(NeighborLists::from_lists(lists), sure);
-        fluid.pack();
         let mut walls = Neighbors::verlet(NeighborLists::from_lists(vec![Vec::new(); n]), vec![]);
         let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &[0.1], &[]);
         assert_eq!(fluid.of(0).len(), n - 1);
-        assert!(fluid.of(0).iter().eq(1..n as u32));
+        assert!(fluid.of(0).iter().copied().eq(1..n as u32));
         assert_eq!(fluid.pair_count(), n - 1);
     }
 
@@ -397,13 +340,13 @@ mod tests {
         for cut in 0..=all.len() {
             for end in cut..=all.len() {
                 let p = Pairs {
-                    head: Run::Plain(&all[..cut]),
+                    head: &all[..cut],
                     tail: &all[cut..end],
                 };
                 let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
                 let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
                 assert_eq!(got, want, "cut {cut} end {end}");
-                assert_eq!(p.iter().collect::<Vec<_>>(), all[..end]);
+                assert_eq!(p.iter().copied().collect::<Vec<_>>(), all[..end]);
                 assert_eq!(p.len(), end);
             }
         }

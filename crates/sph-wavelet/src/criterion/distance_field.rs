@@ -49,7 +49,7 @@ pub fn distance_field(
         // symmetric), in index order so the sweep is the same for any thread count.
         let mut cand: Vec<usize> = Vec::new();
         for &j in &frontier {
-            for k in nb.lists.of(j) {
+            for &k in nb.lists.of(j) {
                 let k = k as usize;
                 if !mark[k] && !surface[k] {
                     mark[k] = true;
@@ -63,7 +63,7 @@ pub fn distance_field(
             .par_iter()
             .map(|&i| {
                 let mut best = prev[i];
-                for j in nb.lists.of(i) {
+                for &j in nb.lists.of(i) {
                     let j = j as usize;
                     if changed[j] {
                         let r = nb.domain.separation(nb.x[i], nb.x[j]).length();

@@ -171,13 +171,13 @@ fn implicit(nb: &Neighborhood<'_>, out: &mut [bool]) {
     out.par_iter_mut().enumerate().for_each(|(i, s)| {
         let (xi, h) = (nb.x[i], nb.h(i));
         let covered = |y: Vec3| {
-            nb.lists.of(i).iter().any(|j| {
+            nb.lists.of(i).iter().any(|&j| {
                 let hj = nb.h(j as usize);
                 nb.domain.separation(y, nb.x[j as usize]).length_squared() < hj * hj
             }) || nb.boundary.is_some_and(|(b, bl)| {
                 bl.of(i)
                     .iter()
-                    .any(|k| nb.domain.separation(y, b.x[k as usize]).length_squared() < h * h)
+                    .any(|&k| nb.domain.separation(y, b.x[k as usize]).length_squared() < h * h)
             })
         };
         // Eq 12: phi(x_i + h d) >= 0 for some d means i's ball reaches the surface.
