@@ -43,7 +43,7 @@ impl BuildPositions {
         self.origin = origin;
         self.x.clear();
         self.x
-            .extend(x.iter().map(|&p| (p - origin).as_vec3().to_array()));
+            .par_extend(x.par_iter().map(|&p| (p - origin).as_vec3().to_array()));
         self.round = (0..x.len())
             .into_par_iter()
             .map(|i| (x[i] - self.get(i)).abs().max_element())
@@ -356,18 +356,29 @@ mod tests {
         assert!(held > 20, "only {held} checks held");
     }
 
+    /// Pair radius and skin of the single-box tests.
+    const R: Real = 0.08;
+    const SKIN: Real = 0.008;
+
+    /// Seed 7's points in an open box (grid-ordered), their build grid and its check, with
+    /// the walls of [`setup`].
+    fn box_with_check() -> (Vec<Vec3>, NeighborGrid, RelativeDisplacement) {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
+        let (x0, s) = setup(d, 7, R + SKIN);
+        let mut grid = NeighborGrid::new(d, R + SKIN).unwrap();
+        grid.update(&x0);
+        let mut sgrid = grid.clone();
+        sgrid.update(&s);
+        let check = RelativeDisplacement::new(&grid, &sgrid);
+        (x0, grid, check)
+    }
+
     /// Stored in single precision far from their origin, the build positions cannot resolve
     /// the skin: the check asks for a rebuild even without a move, instead of trusting them.
     #[test]
     fn positions_too_coarse_for_the_skin_ask_for_a_rebuild() {
-        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
-        let (r, skin) = (0.08, 0.008);
-        let (x0, s) = setup(d, 7, r + skin);
-        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
-        grid.update(&x0);
-        let mut sgrid = grid.clone();
-        sgrid.update(&s);
-        let mut check = RelativeDisplacement::new(&grid, &sgrid);
+        let (x0, grid, mut check) = box_with_check();
+        let (r, skin) = (R, SKIN);
         assert!(check.lists_hold(&grid, &x0, &stored(&x0), r, skin));
         let mut far = BuildPositions::default();
         // f32 spacing at 1e5 m is 8 mm, so coordinates round by up to 4 mm, half the skin.
@@ -379,14 +390,8 @@ mod tests {
     /// A displacement of one point by just over the skin, with the others still, is caught.
     #[test]
     fn one_point_moved_by_the_skin_is_caught() {
-        let d = Domain::new(Vec3::ZERO, Vec3::new(0.6, 0.5, 0.4));
-        let (r, skin) = (0.08, 0.008);
-        let (x0, s) = setup(d, 7, r + skin);
-        let mut grid = NeighborGrid::new(d, r + skin).unwrap();
-        grid.update(&x0);
-        let mut sgrid = grid.clone();
-        sgrid.update(&s);
-        let mut check = RelativeDisplacement::new(&grid, &sgrid);
+        let (x0, grid, mut check) = box_with_check();
+        let (r, skin) = (R, SKIN);
         let mut x = x0.clone();
         x[700] += Vec3::Y * skin * 0.49;
         assert!(check.lists_hold(&grid, &x, &stored(&x0), r, skin));
