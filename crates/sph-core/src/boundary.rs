@@ -9,9 +9,10 @@
 use crate::domain::Domain;
 use crate::grid::{Chunk, NeighborLists};
 use crate::kernel::Kernel;
-use crate::lanes::{LANES, Lanes, Lanes3, put3};
+use crate::lanes::{LANES, separations};
 use crate::math::{Real, Vec3};
 use crate::particles::Particles;
+use crate::simd::Simd;
 use rayon::prelude::*;
 
 /// Static boundary particles.
@@ -88,22 +89,24 @@ impl Boundary {
             });
     }
 
-    /// Separations `x_i - x_b` and volumes `V_b` of one chunk of `x_i`'s wall neighbours, lane
-    /// by lane (`crate::lanes`); a padding lane holds 0 and 0, so it adds exactly 0.
+    /// Separations `x_i - x_b` and volumes `V_b` of one chunk of `x_i`'s wall neighbours, on
+    /// lanes (`crate::lanes`); a padding lane holds 0 and 0, so it adds exactly 0.
     #[inline(always)]
-    pub(crate) fn gather<const PERIODIC: bool>(
+    pub(crate) fn gather<S: Simd, const PERIODIC: bool>(
         &self,
+        s: S,
         domain: &Domain,
         xi: Vec3,
         chunk: &Chunk<LANES>,
-    ) -> (Lanes3, Lanes) {
-        let mut xib = [[0.0; LANES]; 3];
+    ) -> ([S::V; 3], S::V) {
         let mut vb = [0.0; LANES];
         crate::for_each_lane!(chunk, |l, b| {
-            put3(&mut xib, l, domain.separation_as::<PERIODIC>(xi, self.x[b]));
             vb[l] = self.volume[b];
         });
-        (xib, vb)
+        (
+            separations::<S, PERIODIC>(s, domain, xi, &self.x, chunk),
+            s.load(vb),
+        )
     }
 
     /// Bytes held.

@@ -27,7 +27,7 @@
 use crate::boundary::Boundary;
 use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, put3};
+use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::MaterialTable;
 use crate::params::SimParams;
@@ -140,12 +140,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let (one, half) = (s.splat(1.0), s.splat(0.5));
         let (mut div, mut diff) = (s.splat(0.0), s.splat(0.0));
         for chunk in a.nb.of(i).chunks::<LANES>() {
-            let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+            let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
+            let vij = differences(s, vi, v, &chunk);
             let (mut mj, mut rhoj) = ([0.0; LANES], [1.0; LANES]);
             let (mut small, mut same) = ([0.0; LANES], [0.0; LANES]);
             crate::for_each_lane!(chunk, |l, j| {
-                put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
-                put3(&mut vij, l, vi - v[j]);
                 mj[l] = mass[j];
                 rhoj[l] = rho[j];
                 small[l] = if !SINGLE && layer[j] == Layer::Small {
@@ -160,7 +159,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                     0.0
                 };
             });
-            let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();
             let dwi = ki.dw_dr_lanes(s, r);
@@ -181,7 +179,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             let de = d2 + eps;
             let inv = one / (r.max(tiny) * de * s.load(rhoj));
             let m_dw = s.load(mj) * dw * inv;
-            let vx = s.load(vij[0]) * dx + s.load(vij[1]) * dy + s.load(vij[2]) * dz;
+            let vx = vij[0] * dx + vij[1] * dy + vij[2] * dz;
             div = div + vx * (m_dw * de);
             if dcoef > 0.0 {
                 let hx = s.splat(hydro.x) * dx + s.splat(hydro.y) * dy + s.splat(hydro.z) * dz;
@@ -191,11 +189,10 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         }
         let mut wall = s.splat(0.0);
         for chunk in a.bnb.of(i).chunks::<LANES>() {
-            let (xib, vb) = a.boundary.gather::<PERIODIC>(domain, xi, &chunk);
-            let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
+            let ([dx, dy, dz], vb) = a.boundary.gather::<S, PERIODIC>(s, domain, xi, &chunk);
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             let vx = s.splat(vi.x) * dx + s.splat(vi.y) * dy + s.splat(vi.z) * dz;
-            wall = wall + s.load(vb) * vx * (ki.dw_dr_lanes(s, r) / r.max(tiny));
+            wall = wall + vb * vx * (ki.dw_dr_lanes(s, r) / r.max(tiny));
         }
         rho_i * (div.total() + wall.total()) + dcoef * diff.total()
     }

@@ -7,7 +7,7 @@ use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, put3};
+use crate::lanes::{LANES, separations};
 use crate::math::Real;
 use crate::math::Vec3;
 use crate::multifluid::{MaterialTable, Summation};
@@ -104,15 +104,14 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         // (or volume), so it adds exactly 0.
         let mut sum = s.splat(0.0);
         for chunk in self.nb.of(i).chunks::<LANES>() {
-            let mut xij = [[0.0; LANES]; 3];
+            let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
-            crate::for_each_lane!(chunk, |l, j| {
-                put3(&mut xij, l, domain.separation_as::<PERIODIC>(xi, x[j]));
-                if !SINGLE {
+            if !SINGLE {
+                crate::for_each_lane!(chunk, |l, j| {
                     mj[l] = mass[j];
                     small[l] = if layer[j] == Layer::Small { 1.0 } else { 0.0 };
-                }
-            });
+                });
+            }
             // One mass: `m_i` on the live lanes, 0 on padding ones (lane `l` is live when
             // `l < len`), a select instead of four loads.
             let mj = if SINGLE {
@@ -126,7 +125,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             } else {
                 s.load(mj)
             };
-            let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             let wi = ki.w_lanes(s, r);
             // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`, and
@@ -144,10 +142,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let sum = mass[i] * ki.w_zero() + sum.total();
         let mut wall = s.splat(0.0);
         for chunk in self.bnb.of(i).chunks::<LANES>() {
-            let (xib, vb) = self.boundary.gather::<PERIODIC>(domain, xi, &chunk);
-            let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
+            let ([dx, dy, dz], vb) = self.boundary.gather::<S, PERIODIC>(s, domain, xi, &chunk);
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
-            wall = wall + s.load(vb) * ki.w_lanes(s, r);
+            wall = wall + vb * ki.w_lanes(s, r);
         }
         let wall = wall.total();
         // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.

@@ -12,7 +12,10 @@
 //! the last chunk has zero separation and zero mass (or volume): every pair term weighs it by
 //! exactly 0.
 
+use crate::domain::Domain;
+use crate::grid::Chunk;
 use crate::math::{Real, Vec3};
+use crate::simd::Simd;
 
 /// Pairs evaluated together.
 pub const LANES: usize = 4;
@@ -29,4 +32,39 @@ pub fn put3(out: &mut Lanes3, l: usize, v: Vec3) {
     out[0][l] = v.x;
     out[1][l] = v.y;
     out[2][l] = v.z;
+}
+
+/// `o - p[j]` over the lanes of `chunk`, one vector per component (a padding lane 0): a whole
+/// chunk takes the lane loads of [`Simd::differences`], a list's last chunk goes lane by lane.
+/// The same subtractions either way, so the same bits.
+#[inline(always)]
+pub fn differences<S: Simd>(s: S, o: Vec3, p: &[Vec3], chunk: &Chunk<LANES>) -> [S::V; 3] {
+    if chunk.is_full() {
+        return s.differences(o, p, chunk.slots());
+    }
+    let mut d = [[0.0; LANES]; 3];
+    for (l, &j) in chunk.iter().enumerate() {
+        put3(&mut d, l, o - p[j as usize]);
+    }
+    [s.load(d[0]), s.load(d[1]), s.load(d[2])]
+}
+
+/// The pair separations `x_i - x_j` over the lanes of `chunk` (a padding lane 0): the minimum
+/// image on a periodic domain (lane by lane), else [`differences`].
+#[inline(always)]
+pub fn separations<S: Simd, const PERIODIC: bool>(
+    s: S,
+    domain: &Domain,
+    xi: Vec3,
+    x: &[Vec3],
+    chunk: &Chunk<LANES>,
+) -> [S::V; 3] {
+    if !PERIODIC {
+        return differences(s, xi, x, chunk);
+    }
+    let mut d = [[0.0; LANES]; 3];
+    crate::for_each_lane!(chunk, |l, j| {
+        put3(&mut d, l, domain.separation(xi, x[j]));
+    });
+    [s.load(d[0]), s.load(d[1]), s.load(d[2])]
 }

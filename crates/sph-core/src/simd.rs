@@ -16,7 +16,7 @@
 //! has AVX ([`Avx`]) and an array elsewhere ([`Portable`]). Every lane operation is the IEEE
 //! operation of the scalar code (no fused multiply-add), so both give the same bits.
 
-use crate::math::Real;
+use crate::math::{Real, Vec3};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A piece of work to compile for the widest vector instructions: [`Vectorised::run`] must be
@@ -74,6 +74,17 @@ pub trait Simd: Copy + Send + Sync {
     fn splat(self, v: Real) -> Self::V;
     /// Lane `l` is `a[l]`.
     fn load(self, a: [Real; 4]) -> Self::V;
+    /// `o - p[j]` for the four `j` of `idx`, one vector per component: lane `l` of vector `k`
+    /// is component `k` of `o - p[idx[l]]` (the IEEE subtraction of the scalar code).
+    #[inline(always)]
+    fn differences(self, o: Vec3, p: &[Vec3], idx: &[u32; 4]) -> [Self::V; 3] {
+        let d = idx.map(|j| o - p[j as usize]);
+        [
+            self.load(d.map(|v| v.x)),
+            self.load(d.map(|v| v.y)),
+            self.load(d.map(|v| v.z)),
+        ]
+    }
 }
 
 /// Four `Real` lanes, each operation the scalar IEEE operation lane by lane.
@@ -200,7 +211,7 @@ pub struct A4(std::arch::x86_64::__m256d);
 mod avx_lanes {
     //! SAFETY (every `unsafe` block below): an [`A4`] or an [`Avx`] exists only on a CPU with
     //! AVX (see [`Avx`]), and the intrinsics need nothing else.
-    use super::{A4, Avx, Lanes4, Real, Simd};
+    use super::{A4, Avx, Lanes4, Real, Simd, Vec3};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -213,6 +224,31 @@ mod avx_lanes {
         #[inline(always)]
         fn load(self, a: [Real; 4]) -> A4 {
             A4(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        }
+        /// Each point in one masked load of its three components (a scalar load per
+        /// component, and the shuffles that build the lanes, took about twice the
+        /// instructions), then a 4 x 3 transpose and one subtraction per component.
+        #[inline(always)]
+        fn differences(self, o: Vec3, p: &[Vec3], idx: &[u32; 4]) -> [A4; 3] {
+            // `Vec3` is `#[repr(C)] { x, y, z }` of `f64` (checked below): the mask reads
+            // exactly the three components of `p[j]`, never past them.
+            const _: () = assert!(std::mem::size_of::<Vec3>() == 24);
+            unsafe {
+                let mask = _mm256_setr_epi64x(-1, -1, -1, 0);
+                let row = |j: u32| _mm256_maskload_pd((&p[j as usize]).as_ref().as_ptr(), mask);
+                let (r0, r1, r2, r3) = (row(idx[0]), row(idx[1]), row(idx[2]), row(idx[3]));
+                // [x0 x1 z0 z1], [y0 y1 0 0], [x2 x3 z2 z3], [y2 y3 0 0].
+                let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+                let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+                let x = _mm256_permute2f128_pd::<0x20>(a, c);
+                let y = _mm256_permute2f128_pd::<0x20>(b, d);
+                let z = _mm256_permute2f128_pd::<0x31>(a, c);
+                [
+                    A4(_mm256_sub_pd(_mm256_set1_pd(o.x), x)),
+                    A4(_mm256_sub_pd(_mm256_set1_pd(o.y), y)),
+                    A4(_mm256_sub_pd(_mm256_set1_pd(o.z), z)),
+                ]
+            }
         }
     }
 
@@ -318,6 +354,7 @@ pub fn par_map<M: ParticleMap>(map: &M, out: &mut [M::Out]) {
 #[cfg(test)]
 mod tests {
     use super::{Lanes4, Portable, Simd, Vectorised, vectorised};
+    use crate::math::Vec3;
 
     struct Body<'a>(&'a [f64]);
 
@@ -357,6 +394,45 @@ mod tests {
             }
             out
         }
+    }
+
+    /// `Simd::differences` on the running CPU's lanes against the array lanes, on points whose
+    /// last one ends the slice (the masked loads read nothing past it).
+    struct Differences<'a>(&'a [Vec3]);
+
+    impl Vectorised for Differences<'_> {
+        type Output = Vec<f64>;
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) -> Vec<f64> {
+            let n = self.0.len() as u32;
+            let o = Vec3::new(0.3, -1.7, 2.9);
+            let mut out = Vec::new();
+            for k in 0..n {
+                let idx = [k, (k * 7 + 3) % n, n - 1, (k * k) % n];
+                for v in s.differences(o, self.0, &idx) {
+                    out.extend(v.to_array());
+                }
+            }
+            out
+        }
+    }
+
+    #[test]
+    fn differences_give_the_bits_of_scalar_code() {
+        let p: Vec<Vec3> = (0..97)
+            .map(|i| {
+                let t = i as f64;
+                Vec3::new((t * 0.37).sin(), (t * 1.3).cos() * 4.0, t * 1e-3 - 0.05)
+            })
+            .collect();
+        let wide = vectorised(Differences(&p));
+        let scalar = Differences(&p).run(Portable);
+        assert_eq!(wide.len(), 97 * 12);
+        for (a, b) in wide.iter().zip(&scalar) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        // Lane 2 of the x vector of the first chunk is `o.x - p[n - 1].x`.
+        assert_eq!(scalar[2], 0.3 - p[96].x);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, put3};
+use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
 use crate::params::{BoundaryModel, SimParams, TwoScaleForm};
@@ -174,13 +174,12 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         let mut sp = [s.splat(0.0); 3];
         let mut sv = [s.splat(0.0); 3];
         for chunk in self.nb.of(i).chunks::<LANES>() {
-            let (mut xij, mut vij) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+            let [dx, dy, dz] = separations::<S, PERIODIC>(s, self.domain, xi, x, &chunk);
+            let [vx, vy, vz] = differences(s, vi, v, &chunk);
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
             // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
             let (mut small, mut visc) = ([0.0; LANES], [1.0; LANES]);
             crate::for_each_lane!(chunk, |l, j| {
-                put3(&mut xij, l, self.domain.separation_as::<PERIODIC>(xi, x[j]));
-                put3(&mut vij, l, vi - v[j]);
                 (rhoj[l], qj[l]) = (rho[j], q[j]);
                 if !SINGLE {
                     mj[l] = mass[j];
@@ -195,7 +194,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             // The pair terms four lanes at a time in vector registers (`crate::simd`).
             let zero = s.splat(0.0);
             let half = s.splat(0.5);
-            let (dx, dy, dz) = (s.load(xij[0]), s.load(xij[1]), s.load(xij[2]));
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();
             let dwi = ki.dw_dr_lanes(s, r);
@@ -224,7 +222,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             };
             let t = pressure::coefficient(m_pair, s.splat(pi), s.load(qj));
             let (num, den) = if alpha > 0.0 {
-                let (vx, vy, vz) = (s.load(vij[0]), s.load(vij[1]), s.load(vij[2]));
                 viscosity::monaghan_fraction(
                     s,
                     alpha * c0,
@@ -255,7 +252,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 // `v_j - v_i = -v_ij`.
                 let c = -viscosity::laplacian_coefficient(vol * s.load(visc), lap);
                 let c = S::V::lt_select(zero, r, c, zero);
-                let (vx, vy, vz) = (s.load(vij[0]), s.load(vij[1]), s.load(vij[2]));
                 sv = [sv[0] + vx * c, sv[1] + vy * c, sv[2] + vz * c];
             }
         }
@@ -284,14 +280,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         let zero = s.splat(0.0);
         let mut sp = [zero; 3];
         for chunk in self.bnb.of(i).chunks::<LANES>() {
-            let mut xib = [[0.0; LANES]; 3];
+            let [dx, dy, dz] = separations::<S, PERIODIC>(s, self.domain, xi, &boundary.x, &chunk);
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
             crate::for_each_lane!(chunk, |l, b| {
-                put3(
-                    &mut xib,
-                    l,
-                    self.domain.separation_as::<PERIODIC>(xi, boundary.x[b]),
-                );
                 psi[l] = rho0_i * boundary.volume[b];
                 // Adami: eq 14 with the extrapolated wall pressure (wall density rho0).
                 // Akinci eq 10: `-Psi_b p_i/rho_i^2 gradW`, the gradient of the internal
@@ -304,7 +295,6 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
                     (false, _) => 0.0,
                 };
             });
-            let (dx, dy, dz) = (s.load(xib[0]), s.load(xib[1]), s.load(xib[2]));
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();
             let psi = s.load(psi);
