@@ -2,8 +2,8 @@
 //!
 //! The crate is compiled for baseline x86-64 (two `f64` lanes, SSE2) so that it runs on any
 //! x86-64 machine. [`vectorised`] runs a piece of work inside a function compiled for AVX-512 or
-//! AVX2 when the CPU has them (checked once, then cached by the standard library), so the
-//! loops it inlines use eight or four lanes. The vector width changes no result:
+//! AVX2 with FMA when the CPU has them (checked once, then cached by the standard library), so
+//! the loops it inlines use eight or four lanes. The vector width changes no result:
 //! every lane does the same IEEE operations in the same order, and Rust never fuses a multiply
 //! and an add on its own, so the bits are those of the baseline build.
 //!
@@ -14,7 +14,9 @@
 //! LLVM's superword vectoriser starts from stores) take four lanes explicitly: the work gets a
 //! [`Simd`] token, whose [`Simd::V`] is four `Real` lanes held in one AVX register where the CPU
 //! has AVX ([`Avx`]) and an array elsewhere ([`Portable`]). Every lane operation is the IEEE
-//! operation of the scalar code (no fused multiply-add), so both give the same bits.
+//! operation of the scalar code, so both give the same bits; a fused multiply-add is only ever
+//! the explicit [`Lanes4::mul_add`] (`f64::mul_add` lane by lane on the array, one `vfmadd`
+//! on AVX: the same single rounding).
 
 use crate::math::{Real, Vec3};
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -39,13 +41,15 @@ pub fn vectorised<W: Vectorised>(work: W) -> W::Output {
             && std::arch::is_x86_feature_detected!("avx512vl")
             && std::arch::is_x86_feature_detected!("avx512bw")
             && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU supports every feature the function is compiled for (checked
             // on the lines above).
             return unsafe { avx512(work) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: as above, for AVX2.
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: as above, for AVX2 and FMA.
             return unsafe { avx2(work) };
         }
     }
@@ -53,16 +57,16 @@ pub fn vectorised<W: Vectorised>(work: W) -> W::Output {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,fma")]
 fn avx512<W: Vectorised>(work: W) -> W::Output {
     // AVX-512 includes AVX (checked by the caller).
     work.run(Avx(()))
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn avx2<W: Vectorised>(work: W) -> W::Output {
-    // AVX2 includes AVX (checked by the caller).
+    // AVX2 includes AVX; FMA checked by the caller.
     work.run(Avx(()))
 }
 
@@ -98,6 +102,8 @@ pub trait Lanes4:
 {
     /// Square root of each lane.
     fn sqrt(self) -> Self;
+    /// `self * a + b` with one rounding, lane by lane.
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// `self.max(o)` lane by lane (as `Real::max` where neither is NaN).
     fn max(self, o: Self) -> Self;
     /// `self.min(o)` lane by lane (as `Real::min` where neither is NaN).
@@ -174,6 +180,11 @@ impl Lanes4 for P4 {
     #[inline(always)]
     fn sqrt(self) -> P4 {
         self.zip(self, |a, _| a.sqrt())
+    }
+    #[inline(always)]
+    fn mul_add(self, a: P4, b: P4) -> P4 {
+        let (x, y, z) = (self.0, a.0, b.0);
+        P4(std::array::from_fn(|l| x[l].mul_add(y[l], z[l])))
     }
     #[inline(always)]
     fn max(self, o: P4) -> P4 {
@@ -284,6 +295,10 @@ mod avx_lanes {
             A4(unsafe { _mm256_sqrt_pd(self.0) })
         }
         #[inline(always)]
+        fn mul_add(self, a: A4, b: A4) -> A4 {
+            A4(unsafe { _mm256_fmadd_pd(self.0, a.0, b.0) })
+        }
+        #[inline(always)]
         fn max(self, o: A4) -> A4 {
             A4(unsafe { _mm256_max_pd(self.0, o.0) })
         }
@@ -388,6 +403,7 @@ mod tests {
                 let a = s.load([c[0], c[1], c[2], c[3]]);
                 let b = s.load([c[4], c[5], c[6], c[7]]);
                 let v = (a * b + s.splat(0.5) - a / b).sqrt().max(-b).min(a);
+                let v = v.mul_add(b, a);
                 let v = S::V::lt_select(a, b, v, -a);
                 out.extend(v.to_array());
                 out.push(v.total());
