@@ -217,6 +217,10 @@ fn compact(
 ) -> usize {
     for (index, flags) in index.chunks_exact(LANES).zip(keep.chunks_exact(LANES)) {
         let flags = part(u64::from_le_bytes(flags.try_into().unwrap())) & 0x0101_0101_0101_0101;
+        // Most runs keep nothing (the stencil's far cells): no writes for them.
+        if flags == 0 {
+            continue;
+        }
         let upto = flags.wrapping_mul(0x0101_0101_0101_0101);
         let before = upto << 8;
         let run = &mut dst[len..len + LANES];
