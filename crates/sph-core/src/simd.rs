@@ -246,7 +246,7 @@ mod avx_lanes {
             const _: () = assert!(std::mem::size_of::<Vec3>() == 24);
             unsafe {
                 let mask = _mm256_setr_epi64x(-1, -1, -1, 0);
-                let row = |j: u32| _mm256_maskload_pd((&p[j as usize]).as_ref().as_ptr(), mask);
+                let row = |j: u32| _mm256_maskload_pd(p[j as usize].as_ref().as_ptr(), mask);
                 let (r0, r1, r2, r3) = (row(idx[0]), row(idx[1]), row(idx[2]), row(idx[3]));
                 // [x0 x1 z0 z1], [y0 y1 0 0], [x2 x3 z2 z3], [y2 y3 0 0].
                 let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
