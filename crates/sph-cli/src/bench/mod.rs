@@ -88,7 +88,7 @@ pub struct Table2Args {
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
     pub repeat: u64,
     /// Verlet skin of the neighbour lists, a fraction of the support (default: the solver's,
-    /// 0.2; 0 builds the lists every step). In the few steps timed from rest the lists of a
+    /// 0.1; 0 builds the lists every step). In the few steps timed from rest the lists of a
     /// skin are rarely rebuilt.
     #[arg(long)]
     pub neighbor_skin: Option<f64>,
