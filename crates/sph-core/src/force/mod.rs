@@ -235,10 +235,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 (zero, s.splat(1.0))
             };
             // Only a padding lane (zero separation) is out: the lists are exact.
-            // `1 / (r den) = r / (r^2 den)`: the division waits on `d2` only, not on the square
-            // root and the kernel, so it runs beside them (5-8 % of the pass, measured).
-            let inv = s.splat(1.0) / (d2 * den);
-            let sc = S::V::lt_select(zero, r, t.mul_add(den, num) * dw * (r * inv), zero);
+            let sc = S::V::lt_select(zero, r, t.mul_add(den, num) * dw / (r * den), zero);
             sp = [
                 dx.mul_add(sc, sp[0]),
                 dy.mul_add(sc, sp[1]),
