@@ -125,7 +125,7 @@ mod tests {
     #[test]
     fn count_two_counts_each_flag() {
         let n = 4 * CHUNK + 9;
-        let f = |i: usize| [i % 7 == 3, i % 5 == 0 || i == n - 1];
+        let f = |i: usize| [i % 7 == 3, i.is_multiple_of(5) || i == n - 1];
         let want = [
             (0..n).filter(|&i| f(i)[0]).count(),
             (0..n).filter(|&i| f(i)[1]).count(),
