@@ -10,7 +10,7 @@ use crate::error::StepError;
 use crate::force::{internal_forces, max_acceleration};
 use crate::grid::{BuildPositions, NeighborGrid, NeighborLists, Neighbors, RelativeDisplacement};
 use crate::kernel::Kernel;
-use crate::math::{Real, Vec3};
+use crate::math::Real;
 use crate::multifluid::MaterialTable;
 use crate::params::{
     BoundaryModel, DensityMethod, LayerParams, NegativePressure, SimParams, TimeStepping,
@@ -786,16 +786,9 @@ impl Simulation {
         }
         checks += t.elapsed();
 
-        // Symplectic Euler: the velocity, then (after the passes that read it) the advection,
-        // the finiteness checks and the domain check, with a status per particle (0 fine, 1
-        // velocity not finite, 2 position not finite, 3 outside). Without such a pass this
-        // step, velocity and advection are one pass over the particles (the same operations).
+        // Velocity (symplectic Euler, first half).
         let t = Instant::now();
-        let after_velocity = self
-            .passes
-            .iter()
-            .any(|p| p.stage() == Stage::AfterVelocity && p.should_run(self.step));
-        if after_velocity {
+        {
             let p = &mut self.particles;
             p.v.par_iter_mut()
                 .zip(p.a.par_iter())
@@ -807,13 +800,16 @@ impl Simulation {
         refinement.splits += after.splits;
         refinement.merges += after.merges;
 
+        // Advection, the finiteness checks and the domain check, in one pass: a status per
+        // particle (0 fine, 1 velocity not finite, 2 position not finite, 3 outside).
         let t = Instant::now();
         let domain = self.params.domain;
         let mut status = std::mem::take(&mut self.status);
         {
             let p = &mut self.particles;
-            let advect = |x: &mut Vec3, v: Vec3| {
-                *x = domain.wrap(*x + v * dt);
+            status.clear();
+            status.par_extend(p.x.par_iter_mut().zip(p.v.par_iter()).map(|(x, v)| {
+                *x = domain.wrap(*x + *v * dt);
                 if !v.is_finite() {
                     1u8
                 } else if !x.is_finite() {
@@ -823,25 +819,7 @@ impl Simulation {
                 } else {
                     0
                 }
-            };
-            status.clear();
-            if after_velocity {
-                status.par_extend(
-                    p.x.par_iter_mut()
-                        .zip(p.v.par_iter())
-                        .map(|(x, v)| advect(x, *v)),
-                );
-            } else {
-                status.par_extend(
-                    p.x.par_iter_mut()
-                        .zip(p.v.par_iter_mut())
-                        .zip(p.a.par_iter())
-                        .map(|((x, v), a)| {
-                            *v += *a * dt;
-                            advect(x, *v)
-                        }),
-                );
-            }
+            }));
         }
         // The not-finite (1, 2) and the outside (3) particles, counted in one scan.
         let [bad, removed] = reduce::count_two(status.len(), |i| {
