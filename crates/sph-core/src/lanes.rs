@@ -4,8 +4,9 @@
 //! A pair loop written one neighbour at a time is a chain of dependent additions into one
 //! accumulator, with a square root and divisions on the critical path: the CPU waits on
 //! latencies. The pair loops (forces, density, the wavelet energy, the material indicator,
-//! the surface offset) instead gather [`LANES`] neighbours into small arrays ([`put3`]), load
-//! them into lanes, evaluate the pair terms there and add each lane into its own partial sum;
+//! the surface offset) instead gather [`LANES`] neighbours into small arrays ([`put3`]) and
+//! load them into lanes, or take positions and velocities straight into lanes ([`differences`],
+//! [`separations`]), evaluate the pair terms there and add each lane into its own partial sum;
 //! the partial sums are added at the end in a fixed order, `(l0 + l1) + (l2 + l3)`
 //! ([`crate::simd::Lanes4::total`]). The order of every addition depends only on the
 //! neighbour list, so results stay bitwise identical for any thread count. A padding lane of
@@ -42,11 +43,7 @@ pub fn differences<S: Simd>(s: S, o: Vec3, p: &[Vec3], chunk: &Chunk<LANES>) -> 
     if chunk.is_full() {
         return s.differences(o, p, chunk.slots());
     }
-    let mut d = [[0.0; LANES]; 3];
-    for (l, &j) in chunk.iter().enumerate() {
-        put3(&mut d, l, o - p[j as usize]);
-    }
-    [s.load(d[0]), s.load(d[1]), s.load(d[2])]
+    lane_by_lane(s, chunk, |j| o - p[j])
 }
 
 /// The pair separations `x_i - x_j` over the lanes of `chunk` (a padding lane 0): the minimum
@@ -62,9 +59,15 @@ pub fn separations<S: Simd, const PERIODIC: bool>(
     if !PERIODIC {
         return differences(s, xi, x, chunk);
     }
+    lane_by_lane(s, chunk, |j| domain.separation(xi, x[j]))
+}
+
+/// `f(j)` for the neighbours `j` of `chunk`, one vector per component (a padding lane 0).
+#[inline(always)]
+fn lane_by_lane<S: Simd>(s: S, chunk: &Chunk<LANES>, f: impl Fn(usize) -> Vec3) -> [S::V; 3] {
     let mut d = [[0.0; LANES]; 3];
     crate::for_each_lane!(chunk, |l, j| {
-        put3(&mut d, l, domain.separation(xi, x[j]));
+        put3(&mut d, l, f(j));
     });
     [s.load(d[0]), s.load(d[1]), s.load(d[2])]
 }
