@@ -52,6 +52,10 @@ fn main() {
         sim.memory_bytes() as f64 / (n + nb) as f64,
         state_digest(&sim)
     );
+    let parts = sim
+        .memory_parts()
+        .map(|(name, b)| format!("{name} {:.0}", b as f64 / n as f64));
+    println!("bytes/fluid particle by part: {}", parts.join(", "));
 }
 
 /// CPU time of every thread of this process (ns), from `/proc/self/task/*/schedstat`; unlike

@@ -361,17 +361,32 @@ impl Simulation {
 
     /// Bytes held by particles, boundary, grids, neighbour lists and the step's scratch.
     pub fn memory_bytes(&self) -> usize {
-        self.particles.memory_bytes()
-            + self.boundary.memory_bytes()
-            + self.grid.memory_bytes()
-            + self.boundary_grid.memory_bytes()
-            + self.neighbors.memory_bytes()
-            + self.boundary_neighbors.memory_bytes()
-            + self.wall_to_fluid.memory_bytes()
-            + (self.p_over_rho2.capacity() + self.rest_volume.capacity())
-                * std::mem::size_of::<Real>()
-            + self.status.capacity()
-            + self.verlet.as_ref().map_or(0, Verlet::memory_bytes)
+        self.memory_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`Simulation::memory_bytes`] by part, in bytes held (capacity, not length).
+    pub fn memory_parts(&self) -> [(&'static str, usize); 8] {
+        let real = std::mem::size_of::<Real>();
+        [
+            ("particles", self.particles.memory_bytes()),
+            ("boundary", self.boundary.memory_bytes()),
+            (
+                "grids",
+                self.grid.memory_bytes() + self.boundary_grid.memory_bytes(),
+            ),
+            ("fluid lists", self.neighbors.memory_bytes()),
+            ("wall lists", self.boundary_neighbors.memory_bytes()),
+            ("wall-to-fluid lists", self.wall_to_fluid.memory_bytes()),
+            (
+                "step scratch",
+                (self.p_over_rho2.capacity() + self.rest_volume.capacity()) * real
+                    + self.status.capacity(),
+            ),
+            (
+                "Verlet check",
+                self.verlet.as_ref().map_or(0, Verlet::memory_bytes),
+            ),
+        ]
     }
 
     /// The smallest spacing among the particles present (for the CFL conditions).

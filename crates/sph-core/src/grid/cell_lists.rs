@@ -12,7 +12,8 @@
 //! AVX2 where the CPU has them).
 
 use super::NeighborGrid;
-use super::neighbor_lists::Block;
+use super::NeighborLists;
+use super::neighbor_lists::{Block, ListsMut};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use crate::simd::{Simd, Vectorised, vectorised};
@@ -471,13 +472,12 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         .collect()
 }
 
-/// What every block of [`filter_blocks`] reads: superset lists of the points and of the static
-/// points, positions, radius class, radii, squared pair radii ([`super::neighbor_lists`]'s
-/// `pair_radii2`), whether there is one class only, static positions and the minimum image.
+/// What every block of [`filter_blocks`] reads: the sure fronts of the fluid and static lists
+/// (per point; empty: none), positions, radius class, radii, squared pair radii
+/// ([`super::neighbor_lists`]'s `pair_radii2`), whether there is one class only, static
+/// positions and the minimum image.
 pub(super) struct Filter<'a, F> {
-    /// Superset lists of the points and of the static points, with their sure fronts.
-    pub(super) lists: &'a super::Neighbors,
-    pub(super) static_lists: &'a super::Neighbors,
+    pub(super) sure: [&'a [u16]; 2],
     pub(super) x: &'a [Vec3],
     pub(super) class: F,
     pub(super) radius: &'a [Real],
@@ -488,78 +488,109 @@ pub(super) struct Filter<'a, F> {
 }
 
 impl<F: Fn(usize) -> usize> Filter<'_, F> {
-    /// The filtered rest of the points `range`: the candidates behind each superset list's
-    /// sure front put through the distance test of the cell walk, order kept.
+    /// Partitions the fluid and static lists of the points `first..` (one block) behind their
+    /// sure fronts in place ([`partition`]) by the distance test of the cell walk, and writes
+    /// the number of candidates kept per list to `kept`.
     #[inline(always)]
-    fn block<const PERIODIC: bool>(&self, range: Range<usize>) -> (Block, Block) {
+    fn block<const PERIODIC: bool>(
+        &self,
+        first: usize,
+        mut lists: [ListsMut<'_>; 2],
+        kept: [&mut [u32]; 2],
+    ) {
         let (x, class, r2, nc) = (self.x, &self.class, self.r2, self.radius.len());
-        let mut counts = Vec::with_capacity(range.len());
-        let mut idx = Vec::with_capacity(range.len() * 16);
-        let mut scounts = Vec::with_capacity(range.len());
-        let mut sidx = Vec::with_capacity(range.len() * 4);
         let d2 = |xi: Vec3, xj: Vec3| self.image.d2::<PERIODIC>(xi, xj);
-        for i in range {
+        let front = |part: usize, i: usize| self.sure[part].get(i).map_or(0, |&s| s as usize);
+        let mut scratch = Vec::new();
+        let [fluid, walls] = &mut lists;
+        let [kept_fluid, kept_walls] = kept;
+        debug_assert!(fluid.len() == kept_fluid.len() && walls.len() == kept_walls.len());
+        for (k, (kf, kw)) in kept_fluid.iter_mut().zip(kept_walls).enumerate() {
+            let i = first + k;
             let xi = x[i];
             let ci = class(i);
             let ri = self.radius[ci].max(0.0);
-            let (_, cand) = self.lists.split(i);
-            let len0 = idx.len();
-            idx.resize(len0 + cand.len(), 0);
-            let mut len = len0;
-            if self.single {
+            let tail = &mut fluid.of_mut(k)[front(0, i)..];
+            *kf = if self.single {
                 let lim = r2[ci * nc];
-                for &j in cand {
-                    idx[len] = j;
-                    len += usize::from(d2(xi, x[j as usize]) < lim);
-                }
+                partition(tail, &mut scratch, |j| d2(xi, x[j]) < lim)
             } else {
                 let row = &r2[ci * nc..(ci + 1) * nc];
-                for &j in cand {
-                    idx[len] = j;
-                    len += usize::from(d2(xi, x[j as usize]) < row[class(j as usize)]);
-                }
-            }
-            idx.truncate(len);
-            counts.push((len - len0) as u32);
-            let (_, cand) = self.static_lists.split(i);
-            let len0 = sidx.len();
-            sidx.resize(len0 + cand.len(), 0);
-            let mut len = len0;
-            for &b in cand {
-                sidx[len] = b;
-                len += usize::from(d2(xi, self.static_x[b as usize]) < ri * ri);
-            }
-            sidx.truncate(len);
-            scounts.push((len - len0) as u32);
+                partition(tail, &mut scratch, |j| d2(xi, x[j]) < row[class(j)])
+            } as u32;
+            let tail = &mut walls.of_mut(k)[front(1, i)..];
+            *kw = partition(tail, &mut scratch, |b| d2(xi, self.static_x[b]) < ri * ri) as u32;
         }
-        ((counts, idx), (scounts, sidx))
     }
+}
+
+/// Reorders `list` so that the indices `j` with `keep(j)` come first and the others after
+/// them, each part in its order, and returns the size of the first part. Branch-free: every
+/// index is written to the end of both parts (the kept part in place: its end never passes
+/// the index read) and only its own part's end advances. `scratch` holds the other part.
+#[inline(always)]
+fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> bool) -> usize {
+    if scratch.len() < list.len() {
+        scratch.resize(list.len(), 0);
+    }
+    let other = &mut scratch[..list.len()];
+    let (mut kept, mut rejected) = (0, 0);
+    for k in 0..list.len() {
+        let j = list[k];
+        let yes = keep(j as usize);
+        list[kept] = j;
+        other[rejected] = j;
+        kept += usize::from(yes);
+        rejected += usize::from(!yes);
+    }
+    list[kept..].copy_from_slice(&other[..rejected]);
+    kept
 }
 
 /// One block of [`Filter::block`], as vectorised work.
-struct FilterTask<'w, 'a, F, const PERIODIC: bool>(&'w Filter<'a, F>, Range<usize>);
+struct FilterTask<'w, 'a, F, const PERIODIC: bool> {
+    filter: &'w Filter<'a, F>,
+    first: usize,
+    lists: [ListsMut<'w>; 2],
+    kept: [&'w mut [u32]; 2],
+}
 
 impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, '_, F, PERIODIC> {
-    type Output = (Block, Block);
+    type Output = ();
     #[inline(always)]
-    fn run<S: Simd>(self, _: S) -> (Block, Block) {
-        self.0.block::<PERIODIC>(self.1)
+    fn run<S: Simd>(self, _: S) {
+        self.filter
+            .block::<PERIODIC>(self.first, self.lists, self.kept);
     }
 }
 
-/// The per-block filtered rest of the fluid and static lists of
-/// [`super::Neighbors::filter_with_static`], in block order: the pairs behind the sure fronts of
-/// `lists` and `static_lists` (superset lists, e.g. Verlet lists of a larger radius) that pass
-/// the radius test of `build_with_static` at the positions `x`, in their list order.
+/// [`super::Neighbors::filter_with_static`]'s work, in parallel blocks of points: partitions
+/// the fluid and static `lists` (superset lists, e.g. Verlet lists of a larger radius) behind
+/// their sure fronts in place, the candidates that pass the radius test of `build_with_static`
+/// at the positions `x` first, and writes their number per point to `kept`. Each list is
+/// rewritten by one task, from its own content: the result does not depend on the thread
+/// count.
 pub(super) fn filter_blocks<const PERIODIC: bool, F: Fn(usize) -> usize + Sync>(
     filter: &Filter<'_, F>,
-) -> Vec<(Block, Block)> {
-    let n = filter.x.len();
-    (0..n.div_ceil(BLOCK))
+    lists: [&mut NeighborLists; 2],
+    kept: [&mut [u32]; 2],
+) {
+    let [fluid, walls] = lists;
+    let [kept_fluid, kept_walls] = kept;
+    fluid
+        .blocks_mut(BLOCK)
         .into_par_iter()
-        .map(|b| {
-            let range = b * BLOCK..((b + 1) * BLOCK).min(n);
-            vectorised(FilterTask::<'_, '_, _, PERIODIC>(filter, range))
-        })
-        .collect()
+        .zip(walls.blocks_mut(BLOCK))
+        .zip(kept_fluid.par_chunks_mut(BLOCK))
+        .zip(kept_walls.par_chunks_mut(BLOCK))
+        .enumerate()
+        .for_each(|(b, (((f, w), kf), kw))| {
+            let task = FilterTask::<'_, '_, _, PERIODIC> {
+                filter,
+                first: b * BLOCK,
+                lists: [f, w],
+                kept: [kf, kw],
+            };
+            vectorised(task)
+        });
 }

@@ -75,6 +75,28 @@ pub(super) fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
     (r2, nc == 1 || (1..nc).all(|c| radius[c] == radius[0]))
 }
 
+/// The lists of consecutive points, mutable ([`NeighborLists::blocks_mut`]).
+pub(super) struct ListsMut<'a> {
+    /// The lists' offsets into the whole index array, one more than there are points.
+    offsets: &'a [u32],
+    /// The indices from `offsets[0]` to the last offset.
+    indices: &'a mut [u32],
+}
+
+impl ListsMut<'_> {
+    /// Number of points.
+    pub(super) fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The list of the block's `k`-th point.
+    #[inline(always)]
+    pub(super) fn of_mut(&mut self, k: usize) -> &mut [u32] {
+        let base = self.offsets[0];
+        &mut self.indices[(self.offsets[k] - base) as usize..(self.offsets[k + 1] - base) as usize]
+    }
+}
+
 /// Per-block results: list lengths and concatenated indices.
 pub(super) type Block = (Vec<u32>, Vec<u32>);
 
@@ -428,6 +450,22 @@ impl NeighborLists {
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
         &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// The lists of the points `k * block..(k + 1) * block` for every block `k`, each block
+    /// as one mutable view of its indices (blocks can be rewritten in parallel).
+    pub(super) fn blocks_mut(&mut self, block: usize) -> Vec<ListsMut<'_>> {
+        let n = self.len();
+        let mut views = Vec::with_capacity(n.div_ceil(block));
+        let mut rest: &mut [u32] = &mut self.indices;
+        for first in (0..n).step_by(block.max(1)) {
+            let offsets = &self.offsets[first..=(first + block).min(n)];
+            let len = (offsets[offsets.len() - 1] - offsets[0]) as usize;
+            let (indices, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            rest = tail;
+            views.push(ListsMut { offsets, indices });
+        }
+        views
     }
 
     /// Total number of stored pairs.

@@ -1,12 +1,13 @@
 //! The neighbour sets of one step, as every pass reads them: exact lists, or Verlet lists
-//! whose sure front is read in place and whose other candidates are filtered every step.
+//! whose candidates behind the sure front are partitioned in place every step.
 //!
 //! A Verlet list of radius `r + skin` starts with the pairs closer than `r - skin`, which
-//! stay neighbours until the next rebuild ([`NeighborLists::build_verlet`]). Copying that
-//! front into exact lists every step would hold it twice (most of the pairs, ~75 bytes per
-//! particle at 120k); instead a point's neighbours are two slices, the front of its Verlet
-//! list and the tested rest ([`Pairs`]), in the order the exact lists had, so every sum over
-//! them is the same.
+//! stay neighbours until the next rebuild ([`NeighborLists::build_verlet`]). Every step the
+//! filter moves the other candidates that are neighbours now to just behind that front, in
+//! their order, and the others behind them. A point's neighbours are then one slice of its
+//! Verlet list, read in place: neither the front (most of the pairs) nor the tested rest is
+//! copied into lists of their own (which held ~50 bytes per particle at 120k, and whose two
+//! slices cost every pair loop a partial chunk at their seam).
 
 use super::NeighborLists;
 use super::cell_lists::{Filter, Image, filter_blocks};
@@ -18,12 +19,14 @@ use crate::math::{Real, Vec3};
 /// [`Neighbors::filter_with_static`].
 #[derive(Clone, Debug, Default)]
 pub struct Neighbors {
-    /// The lists of the last build: exact, or Verlet lists of a wider radius.
+    /// The lists of the last build: exact, or Verlet lists of a wider radius whose candidates
+    /// behind the sure front the filter reorders.
     built: NeighborLists,
     /// Verlet lists: per point, the sure pairs at the front of its `built` list (empty: none).
     sure: Vec<u16>,
-    /// Verlet lists: per point, the pairs behind the sure front that passed the last filter.
-    rest: NeighborLists,
+    /// Verlet lists: per point, the candidates behind the sure front that passed the last
+    /// filter; they come first behind it (empty before the first filter: none).
+    kept: Vec<u32>,
     verlet: bool,
 }
 
@@ -49,12 +52,13 @@ impl Neighbors {
                 .iter()
                 .map(|&s| s.min(u16::MAX.into()) as u16)
                 .collect(),
-            rest: NeighborLists::default(),
+            kept: Vec::new(),
             verlet: true,
         }
     }
 
-    /// The lists of the last build (a superset of the neighbours for Verlet lists).
+    /// The lists of the last build (a superset of the neighbours for Verlet lists; the
+    /// filter reorders each list behind its sure front).
     pub fn built(&self) -> &NeighborLists {
         &self.built
     }
@@ -64,19 +68,16 @@ impl Neighbors {
     pub fn of(&self, i: usize) -> Pairs<'_> {
         let list = self.built.of(i);
         if !self.verlet {
-            return Pairs {
-                head: list,
-                tail: &[],
-            };
+            return Pairs(list);
         }
-        let sure = self.sure.get(i).map_or(0, |&s| s as usize);
-        Pairs {
-            head: &list[..sure],
-            tail: self.rest.of(i),
-        }
+        let count = |c: Option<usize>| c.unwrap_or(0);
+        let sure = count(self.sure.get(i).map(|&s| s as usize));
+        let kept = count(self.kept.get(i).map(|&k| k as usize));
+        Pairs(&list[..sure + kept])
     }
 
     /// The untested front of each list and the candidates behind it (exact lists: all, none).
+    #[cfg(test)]
     pub(super) fn split(&self, i: usize) -> (&[u32], &[u32]) {
         let sure = self.sure.get(i).map_or(0, |&s| s as usize);
         self.built.of(i).split_at(sure)
@@ -95,23 +96,26 @@ impl Neighbors {
     /// Total number of neighbour pairs of this step.
     pub fn pair_count(&self) -> usize {
         if self.verlet {
-            self.sure.iter().map(|&s| s as usize).sum::<usize>() + self.rest.pair_count()
+            let sure: usize = self.sure.iter().map(|&s| s as usize).sum();
+            sure + self.kept.iter().map(|&k| k as usize).sum::<usize>()
         } else {
             self.built.pair_count()
         }
     }
 
-    /// Bytes held by the lists, the sure counts and the filtered rest.
+    /// Bytes held by the lists and the per-point counts.
     pub fn memory_bytes(&self) -> usize {
-        self.built.memory_bytes() + self.sure.capacity() * 2 + self.rest.memory_bytes()
+        self.built.memory_bytes() + self.sure.capacity() * 2 + self.kept.capacity() * 4
     }
 
     /// Filters Verlet lists (of [`NeighborLists::build_verlet`], or any superset lists of
-    /// [`NeighborLists::build_with_static`] at larger radii) to this step's neighbours: keeps,
-    /// in their order, the pairs that pass the radius tests of `build_with_static` with radii
-    /// `radius` at positions `x`. The sure front of each list is kept without a test (its
-    /// points have moved less than half the skin since the build); the rest's buffers are
-    /// reused (no allocation after the first call). Exact lists are left as they are.
+    /// [`NeighborLists::build_with_static`] at larger radii) to this step's neighbours: moves,
+    /// in each list, the candidates behind the sure front that pass the radius tests of
+    /// `build_with_static` with radii `radius` at positions `x` to just behind the front, in
+    /// their order, and the others behind them, in theirs. The sure front is kept without a
+    /// test (its points have moved less than half the skin since the build). The order of a
+    /// list's neighbours thus depends on the steps since the build, never on the thread count.
+    /// No allocation after the first call. Exact lists are left as they are.
     #[allow(clippy::too_many_arguments)]
     pub fn filter_with_static(
         fluid: &mut Self,
@@ -133,8 +137,7 @@ impl Neighbors {
         debug_assert!(fluid.len() == n && walls.len() == n);
         let (r2, single) = super::neighbor_lists::pair_radii2(radius);
         let filter = Filter {
-            lists: fluid,
-            static_lists: walls,
+            sure: [&fluid.sure, &walls.sure],
             x,
             class,
             radius,
@@ -143,70 +146,62 @@ impl Neighbors {
             static_x,
             image: Image::of(domain),
         };
-        let parts = if domain.is_periodic() {
-            filter_blocks::<true, _>(&filter)
+        fluid.kept.resize(n, 0);
+        walls.kept.resize(n, 0);
+        let lists = [&mut fluid.built, &mut walls.built];
+        let kept = [&mut fluid.kept[..], &mut walls.kept[..]];
+        if domain.is_periodic() {
+            filter_blocks::<true, _>(&filter, lists, kept);
         } else {
-            filter_blocks::<false, _>(&filter)
-        };
-        let (f, s): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
-        fluid.rest.assemble_from(n, f);
-        walls.rest.assemble_from(n, s);
+            filter_blocks::<false, _>(&filter, lists, kept);
+        }
     }
 }
 
-/// The neighbours of one point: two slices read one after the other (the sure front of a
-/// Verlet list, then the filtered rest; exact lists have an empty second one).
+/// The neighbours of one point, one slice of its list ([`Neighbors::of`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Pairs<'a> {
-    head: &'a [u32],
-    tail: &'a [u32],
-}
+pub struct Pairs<'a>(&'a [u32]);
 
 impl<'a> Pairs<'a> {
     /// Number of neighbours.
     #[inline]
     pub fn len(&self) -> usize {
-        self.head.len() + self.tail.len()
+        self.0.len()
     }
 
     /// `true` without neighbours.
     #[inline]
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.0.is_empty()
     }
 
-    /// The neighbours in order.
+    /// The neighbours' indices, in order.
     #[inline]
-    pub fn iter(&self) -> std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>> {
-        self.head.iter().chain(self.tail)
+    pub fn iter(&self) -> std::slice::Iter<'a, u32> {
+        self.0.iter()
     }
 
-    /// The two slices, in order.
+    /// The neighbours as a slice.
     #[inline]
-    pub fn parts(&self) -> [&'a [u32]; 2] {
-        [self.head, self.tail]
+    pub fn as_slice(&self) -> &'a [u32] {
+        self.0
     }
 
-    /// The neighbours `N` at a time, the last chunk shorter: the chunks of the two slices
-    /// concatenated (a chunk may take the end of the first and the start of the second), so a
-    /// pair loop over lanes sums in the order it would over one list.
+    /// The neighbours in chunks of `N` (the last one shorter), for lane-parallel pair loops.
     #[inline]
     pub fn chunks<const N: usize>(self) -> Chunks<'a, N> {
-        Chunks {
-            head: self.head,
-            tail: self.tail,
-        }
+        Chunks(self.0)
     }
 
     /// The neighbours as one vector.
     pub fn to_vec(&self) -> Vec<u32> {
-        [self.head, self.tail].concat()
+        self.0.to_vec()
     }
 }
 
 impl<'a> IntoIterator for Pairs<'a> {
     type Item = &'a u32;
-    type IntoIter = std::iter::Chain<std::slice::Iter<'a, u32>, std::slice::Iter<'a, u32>>;
+    type IntoIter = std::slice::Iter<'a, u32>;
     #[inline]
     fn into_iter(self) -> Self::IntoIter {
         self.iter()
@@ -214,10 +209,7 @@ impl<'a> IntoIterator for Pairs<'a> {
 }
 
 /// Iterator of [`Pairs::chunks`].
-pub struct Chunks<'a, const N: usize> {
-    head: &'a [u32],
-    tail: &'a [u32],
-}
+pub struct Chunks<'a, const N: usize>(&'a [u32]);
 
 /// Up to `N` neighbour indices; dereferences to the slice of them.
 #[derive(Clone, Copy, Debug)]
@@ -279,33 +271,25 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
 
     #[inline(always)]
     fn next(&mut self) -> Option<Chunk<N>> {
-        if self.head.is_empty() {
-            self.head = std::mem::take(&mut self.tail);
-        }
+        // The common case, a whole chunk: a copy of constant length (inline moves; a copy of
+        // variable length compiles to a call to `memcpy` per chunk).
         let mut idx = [0u32; N];
-        // The common case, a whole chunk from one slice: a copy of constant length (inline
-        // moves; the copy of variable length before compiled to two calls to `memcpy` per
-        // chunk).
-        if let Some((whole, rest)) = self.head.split_first_chunk::<N>() {
-            self.head = rest;
+        if let Some((whole, rest)) = self.0.split_first_chunk::<N>() {
+            self.0 = rest;
             return Some(Chunk {
                 idx: *whole,
                 len: N,
             });
         }
-        // The end of the first slice, then the start of the second, one index at a time.
+        // The last, shorter chunk, one index at a time: a copy of variable length would be a
+        // call, and a call in a pair loop spills its vector accumulators.
         let mut len = 0;
         while len < N {
-            let slice = if self.head.is_empty() {
-                &mut self.tail
-            } else {
-                &mut self.head
-            };
-            let Some((&j, rest)) = slice.split_first() else {
+            let Some((&j, rest)) = self.0.split_first() else {
                 break;
             };
             idx[len] = j;
-            *slice = rest;
+            self.0 = rest;
             len += 1;
         }
         (len > 0).then_some(Chunk { idx, len })
@@ -335,20 +319,45 @@ mod tests {
     }
 
     #[test]
-    fn chunks_cross_the_two_slices_as_one_list() {
+    fn chunks_cover_the_list_in_order() {
         let all: Vec<u32> = (0..23).collect();
-        for cut in 0..=all.len() {
-            for end in cut..=all.len() {
-                let p = Pairs {
-                    head: &all[..cut],
-                    tail: &all[cut..end],
-                };
-                let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
-                let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
-                assert_eq!(got, want, "cut {cut} end {end}");
-                assert_eq!(p.iter().copied().collect::<Vec<_>>(), all[..end]);
-                assert_eq!(p.len(), end);
+        for end in 0..=all.len() {
+            let p = Pairs(&all[..end]);
+            let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
+            let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
+            assert_eq!(got, want, "end {end}");
+            for c in p.chunks::<4>() {
+                assert!(c.slots()[c.len()..].iter().all(|&j| j == 0), "padding");
             }
         }
+    }
+
+    /// The filter moves the candidates in range to just behind the sure front, each part in
+    /// its order; a second filter after a move starts from that order.
+    #[test]
+    fn the_filter_partitions_each_list_in_place_keeping_order() {
+        // Point 0 at the origin; points 1..=6 on the x axis at 0.1 .. 0.6.
+        let mut x: Vec<Vec3> = (0..7)
+            .map(|k| Vec3::new(0.1 * k as Real, 0.0, 0.0))
+            .collect();
+        let mut lists = vec![Vec::new(); x.len()];
+        lists[0] = vec![2, 5, 1, 6, 3, 4];
+        let sure = [vec![1], vec![0; 6]].concat();
+        let mut fluid = Neighbors::verlet(NeighborLists::from_lists(lists), sure);
+        let empty = vec![Vec::new(); x.len()];
+        let mut walls = Neighbors::verlet(NeighborLists::from_lists(empty), vec![]);
+        let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let radius = [0.35];
+        Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &radius, &[]);
+        // 2 is sure; 1 and 3 are in range; 5, 6, 4 are not.
+        assert_eq!(fluid.of(0).to_vec(), [2, 1, 3]);
+        assert_eq!(fluid.built().of(0), [2, 1, 3, 5, 6, 4]);
+        assert_eq!(fluid.pair_count(), 3);
+        // 3 moves out of range, 6 and 4 into it.
+        (x[3].x, x[6].x, x[4].x) = (0.5, 0.3, 0.2);
+        Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &radius, &[]);
+        assert_eq!(fluid.of(0).to_vec(), [2, 1, 6, 4]);
+        assert_eq!(fluid.built().of(0), [2, 1, 6, 4, 3, 5]);
+        assert!(walls.of(0).is_empty());
     }
 }
