@@ -83,9 +83,103 @@ pub struct RelativeDisplacement {
     /// Per cell with points (in `grid.occupied()` order): linear cell, and whether static
     /// points are in it.
     cells: Vec<(u32, bool)>,
+    /// Per cell with points, the smallest [`Offsets`] gap (in squared cell edges, 0 to 3) to a
+    /// cell with static points only within [`MAX_REACH`] cells, or [`NO_WALL`].
+    wall_gap: Vec<u8>,
     /// Per cell with points, the bounds of the displacements of its points (`lo`, `hi`);
     /// scratch of the last check.
     boxes: Vec<[Vec3; 2]>,
+}
+
+/// No cell with static points only near this cell ([`RelativeDisplacement::wall_gap`]).
+const NO_WALL: u8 = u8::MAX;
+
+/// Cell offsets within a reach, each with its gap: cells `o` apart along an axis are at least
+/// `(|o| - 1) e` apart along it, so two cells' points are at least `e sqrt(gap)` apart, `gap`
+/// the sum of `max(|o| - 1, 0)^2` (0 to 3 within a reach of 2).
+struct Offsets {
+    reach: i32,
+    offset: Vec<[i32; 3]>,
+    gap: Vec<u8>,
+    /// The linear index change of each offset, for cells `reach` or more from the grid's faces.
+    linear: Vec<isize>,
+}
+
+impl Offsets {
+    /// The offsets within `reach` (`-reach..=reach` per axis) for which `keep(offset, gap)`,
+    /// z-major.
+    fn new(grid: &NeighborGrid, reach: i32, keep: impl Fn([i32; 3], u8) -> bool) -> Self {
+        let dims = grid.dims().map(|d| d as isize);
+        let mut o = Self {
+            reach,
+            offset: Vec::new(),
+            gap: Vec::new(),
+            linear: Vec::new(),
+        };
+        for oz in -reach..=reach {
+            for oy in -reach..=reach {
+                for ox in -reach..=reach {
+                    let offset = [ox, oy, oz];
+                    let gap = offset
+                        .map(|v| (v.abs() - 1).max(0).pow(2))
+                        .iter()
+                        .sum::<i32>();
+                    if keep(offset, gap as u8) {
+                        o.offset.push(offset);
+                        o.gap.push(gap as u8);
+                        let [x, y, z] = offset.map(|v| v as isize);
+                        o.linear.push(x + dims[0] * (y + dims[1] * z));
+                    }
+                }
+            }
+        }
+        o
+    }
+
+    /// Whether `f(k, linear)` holds for some offset `k` from cell `c` (coordinates), the
+    /// neighbour cell's linear index wrapped along periodic axes; offsets leaving the grid
+    /// along the other axes are skipped.
+    #[inline]
+    fn any(
+        &self,
+        grid: &NeighborGrid,
+        c: [u32; 3],
+        mut f: impl FnMut(usize, usize) -> bool,
+    ) -> bool {
+        let dims = grid.dims().map(|d| d as i32);
+        let c = c.map(|v| v as i32);
+        if (0..3).all(|k| c[k] >= self.reach && c[k] + self.reach < dims[k]) {
+            // No neighbour leaves the grid: linear steps.
+            let base = (c[0] + dims[0] * (c[1] + dims[1] * c[2])) as isize;
+            return (0..self.linear.len()).any(|k| f(k, (base + self.linear[k]) as usize));
+        }
+        let periodic = grid.domain().periodic;
+        self.offset.iter().enumerate().any(|(k, o)| {
+            let mut n = [0i32; 3];
+            for a in 0..3 {
+                let v = c[a] + o[a];
+                n[a] = if periodic[a] {
+                    v.rem_euclid(dims[a])
+                } else if (0..dims[a]).contains(&v) {
+                    v
+                } else {
+                    return false;
+                };
+            }
+            f(k, (n[0] + dims[0] * (n[1] + dims[1] * n[2])) as usize)
+        })
+    }
+}
+
+/// The sum of `gap` squared cell edges `e2`, as [`RelativeDisplacement::lists_hold`] sums them.
+fn gap_length2(gap: u8, e2: Real) -> Real {
+    (0..gap).fold(0.0, |s, _| s + e2)
+}
+
+/// Offset `o` comes after the zero offset in z-major order (or is it): each unordered pair
+/// of cells is one such offset from one of them.
+fn forward(o: [i32; 3]) -> bool {
+    [o[2], o[1], o[0]] >= [0, 0, 0]
 }
 
 impl RelativeDisplacement {
@@ -106,8 +200,27 @@ impl RelativeDisplacement {
                 slot[c as usize] = static_only;
             }
         }
+        let near = Offsets::new(grid, MAX_REACH, |_, _| true);
+        let wall_gap = cells
+            .par_iter()
+            .map(|&(c, _)| {
+                let mut gap = NO_WALL;
+                near.any(grid, grid.cell_coords(c), |k, linear| {
+                    if slot[linear] == static_only {
+                        gap = gap.min(near.gap[k]);
+                    }
+                    gap == 0
+                });
+                gap
+            })
+            .collect();
         let boxes = vec![[Vec3::ZERO; 2]; cells.len()];
-        Self { slot, cells, boxes }
+        Self {
+            slot,
+            cells,
+            wall_gap,
+            boxes,
+        }
     }
 
     /// Whether lists of radius `radius + skin` built at `x0` (the positions `grid` was last
@@ -117,6 +230,10 @@ impl RelativeDisplacement {
     /// covers round-off; the rounding of the stored `x0` (at most `e` per coordinate, so
     /// `sqrt(3) e` per displacement) is taken off the skin twice, once per point of a pair,
     /// and added to `D`.
+    ///
+    /// Each pair of cells with points is tested once, from the cell it lies forward of
+    /// ([`forward`]); a cell's pairs with cells of static points only (box `0`) come down to
+    /// its own box, tested once if such a cell is within reach ([`RelativeDisplacement::wall_gap`]).
     pub fn lists_hold(
         &mut self,
         grid: &NeighborGrid,
@@ -166,47 +283,26 @@ impl RelativeDisplacement {
         if k > MAX_REACH {
             return false;
         }
-        // Cell offsets whose cells can hold points closer than `reach_len`: cells `o` apart
-        // along an axis are at least `(|o| - 1) e` apart along it.
-        let mut offsets = Vec::with_capacity(125);
-        for oz in -k..=k {
-            for oy in -k..=k {
-                for ox in -k..=k {
-                    let gap = [ox, oy, oz].map(|o| ((o.abs() - 1).max(0) as Real) * edge);
-                    if gap.iter().map(|g| g * g).sum::<Real>() < reach_len * reach_len {
-                        offsets.push([ox, oy, oz]);
-                    }
-                }
-            }
-        }
-        let (dims, periodic) = (grid.dims().map(|d| d as i32), domain.periodic);
-        let (slot, boxes, cells) = (&self.slot, &self.boxes, &self.cells);
+        // Cells whose points can be closer than `reach_len`.
+        let (e2, r2) = (edge * edge, reach_len * reach_len);
+        let within = |gap: u8| gap != NO_WALL && gap_length2(gap, e2) < r2;
+        let offsets = Offsets::new(grid, k, |o, gap| forward(o) && within(gap));
+        let (slot, boxes, cells, wall_gap) = (&self.slot, &self.boxes, &self.cells, &self.wall_gap);
         let s2 = s * s;
         !(0..cells.len()).into_par_iter().any(|a| {
-            let ca = grid.cell_coords(cells[a].0).map(|v| v as i32);
             let [lo_a, hi_a] = boxes[a];
-            offsets.iter().any(|o| {
-                let mut c = [0i32; 3];
-                for k in 0..3 {
-                    let v = ca[k] + o[k];
-                    c[k] = if periodic[k] {
-                        v.rem_euclid(dims[k])
-                    } else if (0..dims[k]).contains(&v) {
-                        v
-                    } else {
-                        return false;
-                    };
-                }
-                let linear = c[0] + dims[0] * (c[1] + dims[1] * c[2]);
-                let b = slot[linear as usize] as usize;
-                if b < a {
-                    // The pair was checked from `b`.
+            // Against static points (box 0) within reach: `|d_a - 0| < s`.
+            let gap = if k < MAX_REACH && wall_gap[a] != 0 {
+                NO_WALL
+            } else {
+                wall_gap[a]
+            };
+            if within(gap) && hi_a.max(-lo_a).length_squared() >= s2 {
+                return true;
+            }
+            offsets.any(grid, grid.cell_coords(cells[a].0), |_, linear| {
+                let Some(&[lo_b, hi_b]) = boxes.get(slot[linear] as usize) else {
                     return false;
-                }
-                let [lo_b, hi_b] = match boxes.get(b) {
-                    Some(&bx) => bx,
-                    None if b == cells.len() => [Vec3::ZERO; 2],
-                    None => return false,
                 };
                 let bound = (hi_a - lo_b).max(hi_b - lo_a);
                 bound.length_squared() >= s2
@@ -218,6 +314,7 @@ impl RelativeDisplacement {
     pub fn memory_bytes(&self) -> usize {
         self.slot.capacity() * 4
             + self.cells.capacity() * std::mem::size_of::<(u32, bool)>()
+            + self.wall_gap.capacity()
             + self.boxes.capacity() * std::mem::size_of::<[Vec3; 2]>()
     }
 }
