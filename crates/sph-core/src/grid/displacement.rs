@@ -496,6 +496,35 @@ mod tests {
         assert!(!check.lists_hold(&grid, &x, &stored(&x0), r, skin));
     }
 
+    /// A point whose only company within reach is a cell of static points, adjacent or two
+    /// cells away: its pairs with them hold while it has moved less than the skin, towards
+    /// them or not, and not once it has moved more.
+    #[test]
+    fn a_point_alone_with_walls_is_held_to_its_own_displacement() {
+        let d = Domain::new(Vec3::ZERO, Vec3::new(0.5281, 0.2, 0.2));
+        let (r, skin) = (0.08, 0.008);
+        for cells_away in [1.0, 2.0] {
+            let mut grid = NeighborGrid::new(d, r + skin).unwrap();
+            let e = grid.min_cell_edge();
+            let x0 = vec![Vec3::new((3.0 + cells_away) * e + 0.5 * e, 0.1, 0.1)];
+            let walls = vec![Vec3::new(3.5 * e, 0.1, 0.1)];
+            grid.update(&x0);
+            let mut sgrid = grid.clone();
+            sgrid.update(&walls);
+            let mut check = RelativeDisplacement::new(&grid, &sgrid);
+            for (moved, holds) in [(0.9, true), (1.01, false)] {
+                for dir in [-Vec3::X, Vec3::Y] {
+                    let x = vec![x0[0] + dir * (moved * skin)];
+                    assert_eq!(
+                        check.lists_hold(&grid, &x, &stored(&x0), r, skin),
+                        holds,
+                        "{cells_away} cells from the walls, moved {moved} skins along {dir}"
+                    );
+                }
+            }
+        }
+    }
+
     /// Two slabs closing on each other across an empty column of cells (each moved by 0.6
     /// skins): the pairs that enter are in cells two apart, which a check of
     /// adjacent cells alone would miss.
