@@ -16,7 +16,7 @@ use super::NeighborLists;
 use super::neighbor_lists::{Block, ListsMut};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
-use crate::simd::{Simd, Vectorised, vectorised};
+use crate::simd::{Lanes4, Simd, Vectorised, vectorised};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -56,6 +56,13 @@ impl Image {
         let dx = self.wrap::<PERIODIC>(0, xi.x - xj.x);
         let dy = self.wrap::<PERIODIC>(1, xi.y - xj.y);
         let dz = self.wrap::<PERIODIC>(2, xi.z - xj.z);
+        dx * dx + dy * dy + dz * dz
+    }
+
+    /// [`Image::d2`] on an open domain.
+    #[inline(always)]
+    fn d2_open(xi: Vec3, xj: Vec3) -> Real {
+        let (dx, dy, dz) = (xi.x - xj.x, xi.y - xj.y, xi.z - xj.z);
         dx * dx + dy * dy + dz * dz
     }
 
@@ -492,8 +499,9 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
     /// sure fronts in place ([`partition`]) by the distance test of the cell walk, and writes
     /// the number of candidates kept per list to `kept`.
     #[inline(always)]
-    fn block<const PERIODIC: bool>(
+    fn block<S: Simd, const PERIODIC: bool>(
         &self,
+        s: S,
         first: usize,
         mut lists: [ListsMut<'_>; 2],
         kept: [&mut [u32]; 2],
@@ -510,16 +518,23 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
             let xi = x[i];
             let ci = class(i);
             let ri = self.radius[ci].max(0.0);
+            // One radius: the distances four at a time (an open domain; [`partition_within`]).
+            let within = |tail: &mut [u32], scratch: &mut Vec<u32>, p: &[Vec3], lim: Real| {
+                if PERIODIC {
+                    partition(tail, scratch, |j| d2(xi, p[j]) < lim)
+                } else {
+                    partition_within(s, tail, scratch, xi, p, lim)
+                }
+            };
             let tail = &mut fluid.of_mut(k)[front(0, i)..];
             *kf = if self.single {
-                let lim = r2[ci * nc];
-                partition(tail, &mut scratch, |j| d2(xi, x[j]) < lim)
+                within(tail, &mut scratch, x, r2[ci * nc])
             } else {
                 let row = &r2[ci * nc..(ci + 1) * nc];
                 partition(tail, &mut scratch, |j| d2(xi, x[j]) < row[class(j)])
             } as u32;
             let tail = &mut walls.of_mut(k)[front(1, i)..];
-            *kw = partition(tail, &mut scratch, |b| d2(xi, self.static_x[b]) < ri * ri) as u32;
+            *kw = within(tail, &mut scratch, self.static_x, ri * ri) as u32;
         }
     }
 }
@@ -547,6 +562,52 @@ fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> b
     kept
 }
 
+/// [`partition`] by `|xi - p_j|^2 < lim` on an open domain, the distances of whole chunks of
+/// four candidates in lanes ([`Simd::differences`]): the operations of [`Image::d2`], so the
+/// same bits, and the lists of the cell walk.
+#[inline(always)]
+fn partition_within<S: Simd>(
+    s: S,
+    list: &mut [u32],
+    scratch: &mut Vec<u32>,
+    xi: Vec3,
+    p: &[Vec3],
+    lim: Real,
+) -> usize {
+    let n = list.len();
+    if scratch.len() < n {
+        scratch.resize(n, 0);
+    }
+    let other = &mut scratch[..n];
+    let (mut kept, mut rejected) = (0, 0);
+    let (limv, one, zero) = (s.splat(lim), s.splat(1.0), s.splat(0.0));
+    let whole = n - n % 4;
+    for k in (0..whole).step_by(4) {
+        // Read before written: the writes below reach at most position `k + 3`.
+        let idx: [u32; 4] = list[k..k + 4].try_into().unwrap();
+        let [dx, dy, dz] = s.differences(xi, p, &idx);
+        let d2 = dx * dx + dy * dy + dz * dz;
+        let flags = S::V::lt_select(d2, limv, one, zero).to_array();
+        for (&j, &f) in idx.iter().zip(&flags) {
+            let yes = f != 0.0;
+            list[kept] = j;
+            other[rejected] = j;
+            kept += usize::from(yes);
+            rejected += usize::from(!yes);
+        }
+    }
+    for k in whole..n {
+        let j = list[k];
+        let yes = Image::d2_open(xi, p[j as usize]) < lim;
+        list[kept] = j;
+        other[rejected] = j;
+        kept += usize::from(yes);
+        rejected += usize::from(!yes);
+    }
+    list[kept..].copy_from_slice(&other[..rejected]);
+    kept
+}
+
 /// One block of [`Filter::block`], as vectorised work.
 struct FilterTask<'w, 'a, F, const PERIODIC: bool> {
     filter: &'w Filter<'a, F>,
@@ -558,9 +619,9 @@ struct FilterTask<'w, 'a, F, const PERIODIC: bool> {
 impl<F: Fn(usize) -> usize, const PERIODIC: bool> Vectorised for FilterTask<'_, '_, F, PERIODIC> {
     type Output = ();
     #[inline(always)]
-    fn run<S: Simd>(self, _: S) {
+    fn run<S: Simd>(self, s: S) {
         self.filter
-            .block::<PERIODIC>(self.first, self.lists, self.kept);
+            .block::<S, PERIODIC>(s, self.first, self.lists, self.kept);
     }
 }
 
