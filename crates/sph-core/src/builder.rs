@@ -75,6 +75,23 @@ impl Solid {
                 .fold(Real::INFINITY, Real::min),
         }
     }
+
+    /// How far `x` lies inside the solid's wall particles, sampled `thickness` thick
+    /// ([`SimulationBuilder`]): [`Solid::depth`], except that an open tank's walls end
+    /// `thickness` above its rim, so a point beside them and higher up (a splash flying over
+    /// the rim) is outside them, and one in that top band is no deeper than it is below
+    /// their top.
+    pub fn sampled_depth(&self, x: Vec3, periodic: [bool; 3], thickness: Real) -> Real {
+        let depth = self.depth(x, periodic);
+        match *self {
+            Solid::Tank {
+                max,
+                open_top: true,
+                ..
+            } if !periodic[2] => depth.min(max.z + thickness - x.z),
+            _ => depth,
+        }
+    }
 }
 
 /// Why a simulation could not be built.
@@ -349,6 +366,64 @@ impl SimulationBuilder {
             boundary.x.extend(pts);
         }
         boundary.set_lattice_volumes(self.params.kernel, sb, self.params.support_factor * sb);
-        Simulation::from_parts(self.params, particles, boundary, self.solids)
+        Simulation::from_parts(self.params, particles, boundary, self.solids, thickness)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Domain, FluidBlock, Layer, SimParams, Solid, Vec3};
+
+    /// The penetration depth follows the sampled wall particles: an open tank's side wall
+    /// ends one wall thickness above the rim, where its highest particles are; a splash
+    /// beside it and higher up is outside it, though it is beyond the wall's inner face.
+    #[test]
+    fn an_open_tank_s_walls_end_where_their_particles_do() {
+        let s = 0.01;
+        let max = Vec3::new(0.4, 0.1, 0.3);
+        let tank = Solid::Tank {
+            min: Vec3::ZERO,
+            max,
+            open_top: true,
+        };
+        let domain = Domain::new(Vec3::splat(-0.05), Vec3::new(0.45, 0.15, 0.45));
+        let sim = SimulationBuilder::new(SimParams::new(domain, s))
+            .fluid_block(FluidBlock {
+                min: Vec3::ZERO,
+                max: Vec3::new(0.1, 0.1, 0.1),
+                layer: Layer::Large,
+                velocity: Vec3::ZERO,
+                material: 0,
+            })
+            .solid(tank)
+            .build()
+            .unwrap();
+        let thickness = sim.wall_thickness;
+        let periodic = [false; 3];
+        // The highest wall particles sit half a spacing below the walls' top.
+        let top = sim.boundary().x.iter().map(|x| x.z).fold(Real::MIN, Real::max);
+        assert!((top + 0.5 * s - (max.z + thickness)).abs() < 1e-9, "top {top}");
+        // In the side wall (y < 0), a spacing and a half below the walls' top: as deep as the
+        // face depth there (half a spacing), capped by the distance to the top.
+        let in_wall = Vec3::new(0.2, -0.5 * s, max.z + thickness - 1.5 * s);
+        assert!((tank.sampled_depth(in_wall, periodic, thickness) - 0.5 * s).abs() < 1e-12);
+        // In the top band, closer to the top than to the face: the distance to the top.
+        let band = Vec3::new(0.2, -2.0 * s, max.z + thickness - 0.25 * s);
+        assert!((tank.sampled_depth(band, periodic, thickness) - 0.25 * s).abs() < 1e-12);
+        // Over the rim beside the wall: beyond the face (depth > 0), but outside the walls.
+        let over = Vec3::new(0.2, -0.5 * s, max.z + thickness + 0.5 * s);
+        assert!(tank.depth(over, periodic) > 0.0);
+        assert!(tank.sampled_depth(over, periodic, thickness) < 0.0);
+        // A closed tank and a block are as they were.
+        let closed = Solid::Tank {
+            min: Vec3::ZERO,
+            max,
+            open_top: false,
+        };
+        assert_eq!(
+            closed.sampled_depth(over, periodic, thickness),
+            closed.depth(over, periodic)
+        );
     }
 }

@@ -18,7 +18,8 @@
 //!   removed and counted ([`crate::StepReport::removed`], [`crate::Simulation::removed_total`]);
 //!   with [`LeavingDomain::Fail`] the step fails with [`StepError::LeftDomain`] instead.
 //! - **Wall penetration** ([`RunChecks::wall_penetration`]): a fluid particle deeper inside a
-//!   wall or obstacle ([`crate::Solid::depth`]) than a given fraction of the spacing fails the
+//!   wall or obstacle ([`crate::Solid::sampled_depth`]: in its wall particles, so not over an
+//!   open tank's rim) than a given fraction of the spacing fails the
 //!   step with [`StepError::WallPenetration`]. The first layer of wall particles sits half a
 //!   spacing outside the wall face, so a particle half a spacing through the face has reached
 //!   it: the wall no longer holds the fluid, whatever the energy says.
@@ -192,13 +193,13 @@ impl Monitor {
 
     /// Runs the checks on the advected particles of step `step` (ending at `time`), of which
     /// `leaving` are outside the domain, `is_leaving(i)` saying which; `solids` are the walls
-    /// and obstacles.
+    /// and obstacles, with the thickness of their wall particles.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn after_advection(
         &mut self,
         params: &SimParams,
         p: &Particles,
-        solids: &[Solid],
+        (solids, thickness): (&[Solid], Real),
         leaving: usize,
         is_leaving: impl Fn(usize) -> bool + Sync,
         step: u64,
@@ -222,7 +223,7 @@ impl Monitor {
             let inside = |i: usize| {
                 solids
                     .iter()
-                    .map(|s| s.depth(p.x[i], periodic))
+                    .map(|s| s.sampled_depth(p.x[i], periodic, thickness))
                     .enumerate()
                     .find(|&(_, d)| d > limit)
             };

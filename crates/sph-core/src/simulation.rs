@@ -74,6 +74,8 @@ pub struct Simulation {
     pub(crate) boundary: Boundary,
     /// The walls and obstacles the boundary particles sample (for the wall-penetration check).
     solids: Vec<Solid>,
+    /// Thickness of the solids' wall particles (m), for the penetration check.
+    pub(crate) wall_thickness: Real,
     grid: NeighborGrid,
     boundary_grid: NeighborGrid,
     /// The cell width and search radius `grid` and `boundary_grid` were built with (see
@@ -121,6 +123,7 @@ impl Simulation {
         particles: Particles,
         boundary: Boundary,
         solids: Vec<Solid>,
+        wall_thickness: Real,
     ) -> Result<Self, crate::BuildError> {
         let layers = params.layers();
         let materials = MaterialTable::new(&params);
@@ -133,6 +136,7 @@ impl Simulation {
             particles,
             boundary,
             solids,
+            wall_thickness,
             grid,
             boundary_grid,
             grid_cell: (layers.max_support(), layers.max_support()),
@@ -859,7 +863,7 @@ impl Simulation {
         (self.monitor).after_advection(
             &self.params,
             &self.particles,
-            &self.solids,
+            (&self.solids, self.wall_thickness),
             removed,
             |i| status[i] == 3,
             self.step + 1,
