@@ -402,8 +402,16 @@ mod tests {
         let thickness = sim.wall_thickness;
         let periodic = [false; 3];
         // The highest wall particles sit half a spacing below the walls' top.
-        let top = sim.boundary().x.iter().map(|x| x.z).fold(Real::MIN, Real::max);
-        assert!((top + 0.5 * s - (max.z + thickness)).abs() < 1e-9, "top {top}");
+        let top = sim
+            .boundary()
+            .x
+            .iter()
+            .map(|x| x.z)
+            .fold(Real::MIN, Real::max);
+        assert!(
+            (top + 0.5 * s - (max.z + thickness)).abs() < 1e-9,
+            "top {top}"
+        );
         // In the side wall (y < 0), a spacing and a half below the walls' top: as deep as the
         // face depth there (half a spacing), capped by the distance to the top.
         let in_wall = Vec3::new(0.2, -0.5 * s, max.z + thickness - 1.5 * s);
