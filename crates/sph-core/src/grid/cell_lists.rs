@@ -540,26 +540,16 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
 }
 
 /// Reorders `list` so that the indices `j` with `keep(j)` come first and the others after
-/// them, each part in its order, and returns the size of the first part. Branch-free: every
-/// index is written to the end of both parts (the kept part in place: its end never passes
-/// the index read) and only its own part's end advances. `scratch` holds the other part.
+/// them, each part in its order, and returns the size of the first part. Branch-free
+/// ([`Parts`]); `scratch` holds the second part meanwhile.
 #[inline(always)]
 fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> bool) -> usize {
-    if scratch.len() < list.len() {
-        scratch.resize(list.len(), 0);
+    let mut parts = Parts::new(list, scratch);
+    for k in 0..parts.list.len() {
+        let j = parts.list[k];
+        parts.put(j, keep(j as usize));
     }
-    let other = &mut scratch[..list.len()];
-    let (mut kept, mut rejected) = (0, 0);
-    for k in 0..list.len() {
-        let j = list[k];
-        let yes = keep(j as usize);
-        list[kept] = j;
-        other[rejected] = j;
-        kept += usize::from(yes);
-        rejected += usize::from(!yes);
-    }
-    list[kept..].copy_from_slice(&other[..rejected]);
-    kept
+    parts.finish()
 }
 
 /// [`partition`] by `|xi - p_j|^2 < lim` on an open domain, the distances of whole chunks of
@@ -574,38 +564,67 @@ fn partition_within<S: Simd>(
     p: &[Vec3],
     lim: Real,
 ) -> usize {
-    let n = list.len();
-    if scratch.len() < n {
-        scratch.resize(n, 0);
-    }
-    let other = &mut scratch[..n];
-    let (mut kept, mut rejected) = (0, 0);
+    let mut parts = Parts::new(list, scratch);
+    let n = parts.list.len();
     let (limv, one, zero) = (s.splat(lim), s.splat(1.0), s.splat(0.0));
     let whole = n - n % 4;
     for k in (0..whole).step_by(4) {
-        // Read before written: the writes below reach at most position `k + 3`.
-        let idx: [u32; 4] = list[k..k + 4].try_into().unwrap();
+        // Read before written: the writes reach at most position `k + 3`.
+        let idx: [u32; 4] = parts.list[k..k + 4].try_into().unwrap();
         let [dx, dy, dz] = s.differences(xi, p, &idx);
         let d2 = dx * dx + dy * dy + dz * dz;
         let flags = S::V::lt_select(d2, limv, one, zero).to_array();
         for (&j, &f) in idx.iter().zip(&flags) {
-            let yes = f != 0.0;
-            list[kept] = j;
-            other[rejected] = j;
-            kept += usize::from(yes);
-            rejected += usize::from(!yes);
+            parts.put(j, f != 0.0);
         }
     }
     for k in whole..n {
-        let j = list[k];
-        let yes = Image::d2_open(xi, p[j as usize]) < lim;
-        list[kept] = j;
-        other[rejected] = j;
-        kept += usize::from(yes);
-        rejected += usize::from(!yes);
+        let j = parts.list[k];
+        parts.put(j, Image::d2_open(xi, p[j as usize]) < lim);
     }
-    list[kept..].copy_from_slice(&other[..rejected]);
-    kept
+    parts.finish()
+}
+
+/// The two parts of a [`partition`] while its list is read in order: every index is written
+/// to the end of both (the first part in place: its end never passes the index read) and
+/// only its own part's end advances.
+struct Parts<'a> {
+    list: &'a mut [u32],
+    other: &'a mut [u32],
+    kept: usize,
+    rejected: usize,
+}
+
+impl<'a> Parts<'a> {
+    #[inline(always)]
+    fn new(list: &'a mut [u32], scratch: &'a mut Vec<u32>) -> Self {
+        if scratch.len() < list.len() {
+            scratch.resize(list.len(), 0);
+        }
+        let other = &mut scratch[..list.len()];
+        Self {
+            list,
+            other,
+            kept: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Puts the next index read, `j`, in the first part if `keep`.
+    #[inline(always)]
+    fn put(&mut self, j: u32, keep: bool) {
+        self.list[self.kept] = j;
+        self.other[self.rejected] = j;
+        self.kept += usize::from(keep);
+        self.rejected += usize::from(!keep);
+    }
+
+    /// Writes the second part behind the first; returns the first's size.
+    #[inline(always)]
+    fn finish(self) -> usize {
+        self.list[self.kept..].copy_from_slice(&self.other[..self.rejected]);
+        self.kept
+    }
 }
 
 /// One block of [`Filter::block`], as vectorised work.
