@@ -81,6 +81,9 @@ impl Domain {
     /// Wraps a position into the box along periodic axes.
     #[inline]
     pub fn wrap(&self, mut x: Vec3) -> Vec3 {
+        if !self.is_periodic() {
+            return x;
+        }
         let l = self.size();
         for k in 0..3 {
             if self.periodic[k] {
@@ -93,6 +96,9 @@ impl Domain {
     /// Whether `x` lies inside the box along every non-periodic axis.
     #[inline]
     pub fn contains(&self, x: Vec3) -> bool {
+        if !self.is_periodic() {
+            return x.cmpge(self.min).all() && x.cmple(self.max).all();
+        }
         (0..3).all(|k| self.periodic[k] || (x[k] >= self.min[k] && x[k] <= self.max[k]))
     }
 }

@@ -827,23 +827,13 @@ impl Simulation {
         {
             let p = &mut self.particles;
             status.clear();
-            // An open domain (the usual case) neither wraps nor skips an axis.
-            let open = !domain.is_periodic();
-            let inside = |x: crate::Vec3| {
-                if open {
-                    x.cmpge(domain.min).all() && x.cmple(domain.max).all()
-                } else {
-                    domain.contains(x)
-                }
-            };
             status.par_extend(p.x.par_iter_mut().zip(p.v.par_iter()).map(|(x, v)| {
-                let moved = *x + *v * dt;
-                *x = if open { moved } else { domain.wrap(moved) };
+                *x = domain.wrap(*x + *v * dt);
                 if !v.is_finite() {
                     1u8
                 } else if !x.is_finite() {
                     2
-                } else if !inside(*x) {
+                } else if !domain.contains(*x) {
                     3
                 } else {
                     0

@@ -14,6 +14,7 @@
 use super::NeighborGrid;
 use super::NeighborLists;
 use super::neighbor_lists::{Block, ListsMut};
+use super::neighbors::sure_front;
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use crate::simd::{Lanes4, Simd, Vectorised, vectorised};
@@ -56,13 +57,6 @@ impl Image {
         let dx = self.wrap::<PERIODIC>(0, xi.x - xj.x);
         let dy = self.wrap::<PERIODIC>(1, xi.y - xj.y);
         let dz = self.wrap::<PERIODIC>(2, xi.z - xj.z);
-        dx * dx + dy * dy + dz * dz
-    }
-
-    /// [`Image::d2`] on an open domain.
-    #[inline(always)]
-    fn d2_open(xi: Vec3, xj: Vec3) -> Real {
-        let (dx, dy, dz) = (xi.x - xj.x, xi.y - xj.y, xi.z - xj.z);
         dx * dx + dy * dy + dz * dz
     }
 
@@ -508,7 +502,6 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
     ) {
         let (x, class, r2, nc) = (self.x, &self.class, self.r2, self.radius.len());
         let d2 = |xi: Vec3, xj: Vec3| self.image.d2::<PERIODIC>(xi, xj);
-        let front = |part: usize, i: usize| self.sure[part].get(i).map_or(0, |&s| s as usize);
         let mut scratch = Vec::new();
         let [fluid, walls] = &mut lists;
         let [kept_fluid, kept_walls] = kept;
@@ -523,17 +516,17 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
                 if PERIODIC {
                     partition(tail, scratch, |j| d2(xi, p[j]) < lim)
                 } else {
-                    partition_within(s, tail, scratch, xi, p, lim)
+                    partition_within(s, &self.image, tail, scratch, xi, p, lim)
                 }
             };
-            let tail = &mut fluid.of_mut(k)[front(0, i)..];
+            let tail = &mut fluid.of_mut(k)[sure_front(self.sure[0], i)..];
             *kf = if self.single {
                 within(tail, &mut scratch, x, r2[ci * nc])
             } else {
                 let row = &r2[ci * nc..(ci + 1) * nc];
                 partition(tail, &mut scratch, |j| d2(xi, x[j]) < row[class(j)])
             } as u32;
-            let tail = &mut walls.of_mut(k)[front(1, i)..];
+            let tail = &mut walls.of_mut(k)[sure_front(self.sure[1], i)..];
             *kw = within(tail, &mut scratch, self.static_x, ri * ri) as u32;
         }
     }
@@ -556,8 +549,10 @@ fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> b
 /// four candidates in lanes ([`Simd::differences`]): the operations of [`Image::d2`], so the
 /// same bits, and the lists of the cell walk.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn partition_within<S: Simd>(
     s: S,
+    image: &Image,
     list: &mut [u32],
     scratch: &mut Vec<u32>,
     xi: Vec3,
@@ -580,7 +575,7 @@ fn partition_within<S: Simd>(
     }
     for k in whole..n {
         let j = parts.list[k];
-        parts.put(j, Image::d2_open(xi, p[j as usize]) < lim);
+        parts.put(j, image.d2::<false>(xi, p[j as usize]) < lim);
     }
     parts.finish()
 }

@@ -70,17 +70,14 @@ impl Neighbors {
         if !self.verlet {
             return Pairs(list);
         }
-        let count = |c: Option<usize>| c.unwrap_or(0);
-        let sure = count(self.sure.get(i).map(|&s| s as usize));
-        let kept = count(self.kept.get(i).map(|&k| k as usize));
-        Pairs(&list[..sure + kept])
+        let kept = self.kept.get(i).map_or(0, |&k| k as usize);
+        Pairs(&list[..sure_front(&self.sure, i) + kept])
     }
 
     /// The untested front of each list and the candidates behind it (exact lists: all, none).
     #[cfg(test)]
     pub(super) fn split(&self, i: usize) -> (&[u32], &[u32]) {
-        let sure = self.sure.get(i).map_or(0, |&s| s as usize);
-        self.built.of(i).split_at(sure)
+        self.built.of(i).split_at(sure_front(&self.sure, i))
     }
 
     /// Number of points.
@@ -158,6 +155,13 @@ impl Neighbors {
     }
 }
 
+/// The length of point `i`'s sure front, of the per-point counts `sure` of Verlet lists
+/// (empty: no fronts).
+#[inline(always)]
+pub(super) fn sure_front(sure: &[u16], i: usize) -> usize {
+    sure.get(i).map_or(0, |&s| s as usize)
+}
+
 /// The neighbours of one point, one slice of its list ([`Neighbors::of`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Pairs<'a>(&'a [u32]);
@@ -179,12 +183,6 @@ impl<'a> Pairs<'a> {
     #[inline]
     pub fn iter(&self) -> std::slice::Iter<'a, u32> {
         self.0.iter()
-    }
-
-    /// The neighbours as a slice.
-    #[inline]
-    pub fn as_slice(&self) -> &'a [u32] {
-        self.0
     }
 
     /// The neighbours in chunks of `N` (the last one shorter), for lane-parallel pair loops.
