@@ -89,7 +89,44 @@ pub trait Simd: Copy + Send + Sync {
             self.load(d.map(|v| v.z)),
         ]
     }
+    /// The entries `idx[k]` whose bit `k` of `keep` (eight bits) is set, in order, first (a
+    /// left-pack, or stream compaction, of eight indices), and their number; the entries past
+    /// them are unspecified.
+    #[inline(always)]
+    fn compress(self, idx: &[u32; 8], keep: u32) -> ([u32; 8], usize) {
+        let mut out = [0; 8];
+        let mut n = 0;
+        for (k, &j) in idx.iter().enumerate() {
+            // Branch-free: a rejected entry is overwritten by the next.
+            out[n] = j;
+            n += (keep >> k) as usize & 1;
+        }
+        (out, n)
+    }
 }
+
+/// Per 8-bit mask, the positions of its set bits in order, three bits each (lowest first),
+/// and from bit 24 their number: the permutation of [`Simd::compress`] and its count (the
+/// baseline build has no `popcnt`; `count_ones` there took 23 % of a list build's
+/// instructions).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+const COMPRESS: [u32; 256] = {
+    let mut table = [0; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let (mut packed, mut n, mut k) = (0u32, 0, 0);
+        while k < 8 {
+            if (mask >> k) & 1 == 1 {
+                packed |= (k as u32) << (3 * n);
+                n += 1;
+            }
+            k += 1;
+        }
+        table[mask] = packed | (n << 24);
+        mask += 1;
+    }
+    table
+};
 
 /// Four `Real` lanes, each operation the scalar IEEE operation lane by lane.
 pub trait Lanes4:
@@ -110,6 +147,8 @@ pub trait Lanes4:
     fn min(self, o: Self) -> Self;
     /// `if a < b { t } else { f }` lane by lane (a select, not a branch).
     fn lt_select(a: Self, b: Self, t: Self, f: Self) -> Self;
+    /// Bit `l` set where lane `l` of `a` is less than that of `b` (false for NaN).
+    fn lt_mask(a: Self, b: Self) -> u32;
     /// The lanes.
     fn to_array(self) -> [Real; 4];
     /// `(l0 + l1) + (l2 + l3)`: the partial sums of the lanes added in a fixed order.
@@ -200,14 +239,19 @@ impl Lanes4 for P4 {
         P4([lane(0), lane(1), lane(2), lane(3)])
     }
     #[inline(always)]
+    fn lt_mask(a: P4, b: P4) -> u32 {
+        (0..4).map(|l| u32::from(a.0[l] < b.0[l]) << l).sum()
+    }
+    #[inline(always)]
     fn to_array(self) -> [Real; 4] {
         self.0
     }
 }
 
 /// The lanes in one AVX register. Only [`vectorised`] makes this token, after checking that
-/// the CPU has AVX, and an [`A4`] can only be made through it: every `A4` operation (an AVX
-/// instruction) runs on a CPU that has it.
+/// the CPU has AVX2 and FMA (AVX-512 includes both), and an [`A4`] can only be made through
+/// it: every `A4` or `Avx` operation (an AVX, AVX2 or FMA instruction) runs on a CPU that has
+/// it.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy, Debug)]
 pub struct Avx(());
@@ -221,8 +265,9 @@ pub struct A4(std::arch::x86_64::__m256d);
 #[allow(unsafe_code)]
 mod avx_lanes {
     //! SAFETY (every `unsafe` block below): an [`A4`] or an [`Avx`] exists only on a CPU with
-    //! AVX (see [`Avx`]), and the intrinsics need nothing else.
-    use super::{A4, Avx, Lanes4, Real, Simd, Vec3};
+    //! AVX2 and FMA (see [`Avx`]), and the intrinsics need nothing else; the loads and stores
+    //! read and write exactly the arrays named (`compress`: eight `u32`, 32 bytes).
+    use super::{A4, Avx, COMPRESS, Lanes4, Real, Simd, Vec3};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -260,6 +305,22 @@ mod avx_lanes {
                     A4(_mm256_sub_pd(_mm256_set1_pd(o.z), z)),
                 ]
             }
+        }
+        /// One permutation of the eight indices (`vpermd`, AVX2), its lanes the three-bit
+        /// fields of [`COMPRESS`].
+        #[inline(always)]
+        fn compress(self, idx: &[u32; 8], keep: u32) -> ([u32; 8], usize) {
+            let table = COMPRESS[(keep & 0xff) as usize];
+            let mut out = [0; 8];
+            unsafe {
+                let shifts = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
+                let fields = _mm256_srlv_epi32(_mm256_set1_epi32(table as i32), shifts);
+                let perm = _mm256_and_si256(fields, _mm256_set1_epi32(7));
+                let v = _mm256_loadu_si256(idx.as_ptr().cast());
+                let r = _mm256_permutevar8x32_epi32(v, perm);
+                _mm256_storeu_si256(out.as_mut_ptr().cast(), r);
+            }
+            (out, (table >> 24) as usize)
         }
     }
 
@@ -312,6 +373,10 @@ mod avx_lanes {
                 let m = _mm256_cmp_pd::<_CMP_LT_OQ>(a.0, b.0);
                 _mm256_blendv_pd(f.0, t.0, m)
             })
+        }
+        #[inline(always)]
+        fn lt_mask(a: A4, b: A4) -> u32 {
+            unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(a.0, b.0)) as u32 }
         }
         #[inline(always)]
         fn to_array(self) -> [Real; 4] {
@@ -449,6 +514,52 @@ mod tests {
         }
         // Lane 2 of the x vector of the first chunk is `o.x - p[n - 1].x`.
         assert_eq!(scalar[2], 0.3 - p[96].x);
+    }
+
+    /// `Simd::compress` and `Lanes4::lt_mask` on the running CPU's lanes against the array
+    /// lanes and a plain filter, for every 8-bit mask.
+    struct Masks;
+
+    impl Vectorised for Masks {
+        type Output = Vec<u32>;
+        #[inline(always)]
+        fn run<S: Simd>(self, s: S) -> Vec<u32> {
+            let idx = [7, 100, 3, 3_000_000_000, 0, 42, 9, u32::MAX];
+            let mut out = Vec::new();
+            for keep in 0..256 {
+                let (packed, n) = s.compress(&idx, keep);
+                out.extend_from_slice(&packed[..n]);
+                out.push(n as u32);
+            }
+            let a = s.load([1.0, -0.0, f64::INFINITY, f64::NAN]);
+            let b = s.load([1.5, 0.0, f64::INFINITY, 2.0]);
+            out.extend([
+                S::V::lt_mask(a, b),
+                S::V::lt_mask(b, a),
+                S::V::lt_mask(-b, a),
+            ]);
+            out
+        }
+    }
+
+    #[test]
+    fn compress_and_masks_give_the_portable_results() {
+        let wide = vectorised(Masks);
+        assert_eq!(wide, Masks.run(Portable));
+        let idx = [7, 100, 3, 3_000_000_000, 0, 42, 9, u32::MAX];
+        let mut want = Vec::new();
+        for keep in 0..256u32 {
+            let kept: Vec<u32> = (0..8)
+                .filter(|k| keep >> k & 1 == 1)
+                .map(|k| idx[k])
+                .collect();
+            want.push(kept.len() as u32);
+            want.splice(want.len() - 1..want.len() - 1, kept);
+        }
+        // a < b: 1 < 1.5 only (-0 < 0 and inf < inf are false, NaN compares false); b < a:
+        // none; -b < a: -1.5 < 1 and -inf < inf.
+        want.extend([0b0001, 0b0000, 0b0101]);
+        assert_eq!(wide, want);
     }
 
     #[test]

@@ -3,10 +3,10 @@
 //!
 //! The points of a cell share their stencil, so its candidates are gathered once, in visiting
 //! order, into structure-of-arrays buffers, and every point of the cell tests them [`LANES`] at
-//! a time: the distance test of a chunk is branch-free straight-line code the compiler turns
-//! into vector instructions, it yields a flag per candidate, and a branch-free compaction
-//! writes the passing candidates out in order (a loop over the set bits mispredicted its exit
-//! once per chunk: the walk took 1.3-1.4 x as long, measured with `lists_micro`). The radius
+//! a time: the distance test of a run is branch-free, on four lanes ([`Simd`]), it yields a bit
+//! mask per run, and a branch-free left-pack ([`Simd::compress`]) writes the passing
+//! candidates out in order (a loop over the set bits mispredicted its exit once per run: the
+//! walk took 1.3-1.4 x as long, measured with `lists_micro`). The radius
 //! test, its floating-point operations and the visiting order are those of the per-point walk:
 //! the lists are the same, index for index. Each block runs through [`vectorised`] (AVX-512 or
 //! AVX2 where the CPU has them).
@@ -21,7 +21,7 @@ use crate::simd::{Lanes4, Simd, Vectorised, vectorised};
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Candidates tested together (one bit each in a `u32` mask).
+/// Candidates tested together: a run, one bit each in a `u8` mask.
 const LANES: usize = 8;
 
 /// Points per parallel block, in whole cells; blocks are assembled in order, so the lists do
@@ -72,6 +72,17 @@ impl Image {
         } else {
             d
         }
+    }
+
+    /// [`Image::wrap`] on four lanes (the same operations; `d` is never NaN).
+    #[inline(always)]
+    fn wrap_lanes<S: Simd, const PERIODIC: bool>(&self, s: S, k: usize, d: S::V) -> S::V {
+        if !PERIODIC {
+            return d;
+        }
+        let (half, len) = (s.splat(self.half[k]), s.splat(self.len[k]));
+        let below = S::V::lt_select(d, half, d, d - len);
+        S::V::lt_select(-half, d, below, d + len)
     }
 }
 
@@ -155,83 +166,111 @@ impl Candidates {
     }
 
     /// Appends to `out` the candidates `j` with `|x_i - x_j|^2 < lim(k)` (`k` the position of
-    /// `j` in the buffers), except the one at position `skip`, in buffer order; with `SURE`,
-    /// those also within `slim(k)` (`slim <= lim`) first, each part in buffer order. Returns
-    /// the number of the first part (0 without `SURE`).
+    /// `j` in the buffers; `lim(k)` the limits of `k..k + 4`), except the one at position
+    /// `skip`, in buffer order; with `SURE`, those also within `slim(k)` (`slim <= lim`)
+    /// first, each part in buffer order. Returns the number of the first part (0 without
+    /// `SURE`).
     ///
-    /// Two loops: the first writes a flag per candidate into `keep` (1 within `lim`, 2 also
-    /// within `slim`) and is one straight-line body over contiguous arrays, which vectorises;
-    /// the second compacts ([`compact`]), once per part.
+    /// The distance test runs on four lanes and yields a bit mask per run of [`LANES`]
+    /// candidates (`masks`: within `lim`, within `slim`); each part is then written a run at
+    /// a time by [`Simd::compress`], branch-free (a rejected candidate is overwritten by the
+    /// next run's). Before session 17 the test wrote a byte flag per candidate and the
+    /// compaction spread each run's flags by a multiply and eight scalar stores, skipping the
+    /// runs that kept none: 47 % of the build's samples, against the test's 26 %.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn select<const PERIODIC: bool, const SURE: bool>(
+    fn select<S: Simd, const PERIODIC: bool, const SURE: bool>(
         &self,
+        s: S,
         xi: Vec3,
         image: &Image,
-        lim: impl Fn(usize) -> Real,
-        slim: impl Fn(usize) -> Real,
+        lim: impl Fn(usize) -> S::V,
+        slim: impl Fn(usize) -> S::V,
         skip: usize,
-        keep: &mut Vec<u8>,
-        out: &mut Vec<u32>,
+        masks: &mut Vec<[u8; 2]>,
+        out: &mut Written,
     ) -> usize {
-        keep.clear();
-        keep.resize(self.len(), 0);
-        let coords = self.x.iter().zip(&self.y).zip(&self.z);
-        for (k, (flag, ((&x, &y), &z))) in keep.iter_mut().zip(coords).enumerate() {
-            let dx = image.wrap::<PERIODIC>(0, xi.x - x);
-            let dy = image.wrap::<PERIODIC>(1, xi.y - y);
-            let dz = image.wrap::<PERIODIC>(2, xi.z - z);
-            // `Vec3::length_squared`'s order: (x x + y y) + z z.
-            let d2 = dx * dx + dy * dy + dz * dz;
-            *flag = u8::from(d2 < lim(k)) + if SURE { u8::from(d2 < slim(k)) } else { 0 };
-        }
-        if let Some(flag) = keep.get_mut(skip) {
-            *flag = 0;
-        }
-        let base = out.len();
-        // Room for a last run of LANES past the end (see `compact`).
-        out.resize(base + self.len() + LANES, 0);
-        let dst = &mut out[base..];
-        let sure = if SURE {
-            compact(&self.index, keep, |b| b >> 1, dst, 0)
-        } else {
-            0
+        let o = [xi.x, xi.y, xi.z].map(|c| s.splat(c));
+        let runs = self.len() / LANES;
+        // Sized first: a push could call the allocator, around which the loop's vectors
+        // would be spilled.
+        masks.clear();
+        masks.resize(runs, [0; 2]);
+        let n = runs * LANES;
+        let (x, y, z) = (&self.x[..n], &self.y[..n], &self.z[..n]);
+        let quad = |c: &[Real], k: usize| {
+            let q: &[Real; 4] = c[k..k + 4].try_into().unwrap();
+            s.load(*q)
         };
-        let len = compact(&self.index, keep, |b| b & !(b >> 1), dst, sure);
-        out.truncate(base + len);
+        for (r, run) in masks.iter_mut().enumerate() {
+            let mut m = [0; 2];
+            for h in [0, 4] {
+                let k = r * LANES + h;
+                let dx = image.wrap_lanes::<S, PERIODIC>(s, 0, o[0] - quad(x, k));
+                let dy = image.wrap_lanes::<S, PERIODIC>(s, 1, o[1] - quad(y, k));
+                let dz = image.wrap_lanes::<S, PERIODIC>(s, 2, o[2] - quad(z, k));
+                // `Vec3::length_squared`'s order: (x x + y y) + z z.
+                let d2 = dx * dx + dy * dy + dz * dz;
+                m[0] |= (S::V::lt_mask(d2, lim(k)) << h) as u8;
+                if SURE {
+                    m[1] |= (S::V::lt_mask(d2, slim(k)) << h) as u8;
+                }
+            }
+            *run = m;
+        }
+        if let Some(m) = masks.get_mut(skip / LANES) {
+            let others = !(1u8 << (skip % LANES));
+            m.iter_mut().for_each(|b| *b &= others);
+        }
+        out.make_room(self.len() + LANES);
+        let start = out.len;
+        let runs = self.index.chunks_exact(LANES).zip(masks.iter());
+        if SURE {
+            for (run, m) in runs.clone() {
+                out.put(s, run.try_into().unwrap(), u32::from(m[1]));
+            }
+        }
+        let sure = out.len - start;
+        for (run, m) in runs {
+            out.put(s, run.try_into().unwrap(), u32::from(m[0] & !m[1]));
+        }
         sure
     }
 }
 
-/// Writes the candidates `index[k]` whose flag `part(keep[k])` has its low bit set to
-/// `dst[len..]` in order, and returns the new end. Branch-free, eight candidates at a time:
-/// the eight bits as the bytes of one `u64` times `0x0101..01` hold in byte `k` the number of
-/// bits up to `k` (no carries: at most 8), so every candidate is written at `len + (bits
-/// before it)` (a rejected one is overwritten by the next) and the end advances by their sum.
-/// `dst` must reach `LANES` past the last candidate written.
-#[inline(always)]
-fn compact(
-    index: &[u32],
-    keep: &[u8],
-    part: impl Fn(u64) -> u64,
-    dst: &mut [u32],
-    mut len: usize,
-) -> usize {
-    for (index, flags) in index.chunks_exact(LANES).zip(keep.chunks_exact(LANES)) {
-        let flags = part(u64::from_le_bytes(flags.try_into().unwrap())) & 0x0101_0101_0101_0101;
-        // Most runs keep nothing (the stencil's far cells): no writes for them.
-        if flags == 0 {
-            continue;
+/// An index array written a run of [`LANES`] at a time ([`Candidates::select`]): `buf[..len]`
+/// are the indices, the rest room for the next runs (grown, zeroed, only when short: resizing
+/// before every query zeroed its whole stencil's room, 6 % of the build).
+#[derive(Default)]
+struct Written {
+    buf: Vec<u32>,
+    len: usize,
+}
+
+impl Written {
+    #[inline(always)]
+    fn make_room(&mut self, n: usize) {
+        if self.buf.len() < self.len + n {
+            self.buf.resize((self.len + n).max(2 * self.buf.len()), 0);
         }
-        let upto = flags.wrapping_mul(0x0101_0101_0101_0101);
-        let before = upto << 8;
-        let run = &mut dst[len..len + LANES];
-        for (k, &j) in index.iter().enumerate() {
-            run[((before >> (8 * k)) & 0xff) as usize] = j;
-        }
-        len += (upto >> 56) as usize;
     }
-    len
+
+    /// Writes the entries of `run` whose bit is set in `keep` at the end.
+    #[inline(always)]
+    fn put<S: Simd>(&mut self, s: S, run: &[u32; LANES], keep: u32) {
+        let dst: &mut [u32; LANES] = (&mut self.buf[self.len..self.len + LANES])
+            .try_into()
+            .unwrap();
+        let n;
+        (*dst, n) = s.compress(run, keep);
+        self.len += n;
+    }
+
+    /// The indices written.
+    fn into_vec(mut self) -> Vec<u32> {
+        self.buf.truncate(self.len);
+        self.buf
+    }
 }
 
 /// The sure radii of Verlet lists: pairs closer than these at a rebuild stay within the list
@@ -286,7 +325,11 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
     /// point farther away cannot pass the radius test). On a one-class grid (reach 1)
     /// every point is kept.
     #[inline(always)]
-    fn block<const PERIODIC: bool, const SURE: bool>(&self, cells: &[u32]) -> WalkBlock {
+    fn block<S: Simd, const PERIODIC: bool, const SURE: bool>(
+        &self,
+        s: S,
+        cells: &[u32],
+    ) -> WalkBlock {
         let (grid, x, class, r2) = (self.grid, self.x, &self.class, self.r2);
         let (sr2, wall_sr2): (&[Real], &[Real]) = match &self.sure {
             Some(s) => (s.r2, s.wall_r2),
@@ -296,12 +339,12 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         let nc = self.radius.len();
         let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
         let mut counts = Vec::with_capacity(n.len());
-        let mut idx = Vec::with_capacity(n.len() * 40);
+        let mut idx = Written::default();
         let mut scounts = Vec::with_capacity(n.len());
-        let mut sidx = Vec::with_capacity(n.len() * 8);
+        let mut sidx = Written::default();
         let mut fluid: [Candidates; 2] = Default::default();
         let mut wall: [Candidates; 2] = Default::default();
-        let mut keep = Vec::new();
+        let mut masks = Vec::new();
         for &cell in cells {
             let span = grid.cell_span(cell);
             let stencil = grid.cell_stencil(grid.cell_coords(cell));
@@ -340,45 +383,49 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                 f.pad();
                 w.pad();
             }
-            let keep = &mut keep;
+            let masks = &mut masks;
             for i in span.clone() {
                 let xi = x[i];
                 let ci = class(i);
                 let ri = self.radius[ci].max(0.0);
                 let skip = own[ci] + (i - span.start);
-                let before = idx.len();
+                let before = idx.len;
                 let image = &self.image;
                 let f = &fluid[ci];
                 let n_sure = if self.single {
-                    let lim = r2[ci * nc];
-                    let slim = if SURE { sr2[ci * nc] } else { 0.0 };
-                    f.select::<PERIODIC, SURE>(xi, image, |_| lim, |_| slim, skip, keep, &mut idx)
+                    let lim = s.splat(r2[ci * nc]);
+                    let slim = s.splat(if SURE { sr2[ci * nc] } else { 0.0 });
+                    let (lim, slim) = (|_| lim, |_| slim);
+                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, masks, &mut idx)
                 } else {
-                    let (lims, slims) = (&f.r2, &f.sr2);
-                    let (lim, slim) = (|k| lims[k], |k| if SURE { slims[k] } else { 0.0 });
-                    f.select::<PERIODIC, SURE>(xi, image, lim, slim, skip, keep, &mut idx)
+                    let lanes = |c: &[Real], k: usize| s.load(c[k..k + 4].try_into().unwrap());
+                    let (lim, slim) = (|k| lanes(&f.r2, k), |k| lanes(&f.sr2, k));
+                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, masks, &mut idx)
                 };
-                counts.push((idx.len() - before) as u32);
-                let before = sidx.len();
+                counts.push((idx.len - before) as u32);
+                let before = sidx.len;
                 let w = &wall[ci];
-                let (lim, slim) = (ri * ri, if SURE { wall_sr2[ci] } else { 0.0 });
-                let w_sure = w.select::<PERIODIC, SURE>(
+                let lim = s.splat(ri * ri);
+                let slim = s.splat(if SURE { wall_sr2[ci] } else { 0.0 });
+                let (lim, slim) = (|_| lim, |_| slim);
+                let w_sure = w.select::<S, PERIODIC, SURE>(
+                    s,
                     xi,
                     image,
-                    |_| lim,
-                    |_| slim,
+                    lim,
+                    slim,
                     usize::MAX,
-                    keep,
+                    masks,
                     &mut sidx,
                 );
-                scounts.push((sidx.len() - before) as u32);
+                scounts.push((sidx.len - before) as u32);
                 if SURE {
                     sure[0].push(n_sure as u32);
                     sure[1].push(w_sure as u32);
                 }
             }
         }
-        ((counts, idx), (scounts, sidx), sure)
+        ((counts, idx.into_vec()), (scounts, sidx.into_vec()), sure)
     }
 }
 
@@ -390,8 +437,8 @@ impl<F: Fn(usize) -> usize, const PERIODIC: bool, const SURE: bool> Vectorised
 {
     type Output = WalkBlock;
     #[inline(always)]
-    fn run<S: Simd>(self, _: S) -> WalkBlock {
-        self.0.block::<PERIODIC, SURE>(self.1)
+    fn run<S: Simd>(self, s: S) -> WalkBlock {
+        self.0.block::<S, PERIODIC, SURE>(s, self.1)
     }
 }
 
