@@ -96,8 +96,9 @@ pub struct Simulation {
     /// Where the Verlet lists of the last rebuild were built ([`SimParams::neighbor_skin`]);
     /// `None` when the lists are rebuilt at the next step.
     verlet: Option<Verlet>,
-    /// Whether the last step split, merged or removed particles: the next rebuild is then
-    /// made without a skin (lists that the next event would throw away again).
+    /// Whether the last step split, merged or removed particles in a pass: the next rebuild
+    /// is then made without a skin (lists that the next event would throw away again).
+    /// Particles that leave the domain do not count (the lists are rebuilt with the skin).
     events_last_step: bool,
     /// Scratch: the per-particle status of the advection pass (see `step`).
     status: Vec<u8>,
@@ -541,8 +542,10 @@ impl Simulation {
     /// the pairs closer than `support - skin` at the build (they cannot have left) and tests
     /// the others: ~0.6 x the neighbours at a skin of 0.1 of the support instead of the
     /// stencil's ~6 x. The store is re-sorted at
-    /// rebuilds (when `resort_every > 0`). After a step that split, merged or removed
-    /// particles, lists are built without a skin: the next event would discard them.
+    /// rebuilds (when `resort_every > 0`). After a step whose passes split, merged or removed
+    /// particles, lists are built without a skin: the next event would discard them (not
+    /// after particles left the domain: the default dam break lost 108 in 103 steps, each
+    /// then paid a build without the skin and one with it, 206 of its 954 builds).
     fn neighbor_search(&mut self) {
         let t = Instant::now();
         let rebuild = self.verlet_stale();
@@ -872,8 +875,9 @@ impl Simulation {
         if removed > 0 {
             let keep: Vec<bool> = status.iter().map(|&s| s != 3).collect();
             self.particles.retain(&keep);
+            // Rebuilt at the next step, with the skin: particles leave rarely (a splash over
+            // an open tank's rim), unlike the splits and merges of every adaptivity step.
             self.verlet = None;
-            self.events_last_step = true;
             self.removed_total += removed;
         }
         self.status = status;
