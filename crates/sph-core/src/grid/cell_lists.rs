@@ -172,11 +172,12 @@ impl Candidates {
     /// `SURE`).
     ///
     /// The distance test runs on four lanes and yields a bit mask per run of [`LANES`]
-    /// candidates (`masks`: within `lim`, within `slim`); each part is then written a run at
-    /// a time by [`Simd::compress`], branch-free (a rejected candidate is overwritten by the
-    /// next run's). Before session 17 the test wrote a byte flag per candidate and the
-    /// compaction spread each run's flags by a multiply and eight scalar stores, skipping the
-    /// runs that kept none: 47 % of the build's samples, against the test's 26 %.
+    /// candidates ([`Runs`]); each part is then written a run at a time by
+    /// [`Simd::compress`], branch-free (a rejected candidate is overwritten by the next
+    /// run's), from the runs that keep some, listed branch-free. Before session 17 the test
+    /// wrote a byte flag per candidate and the compaction spread each run's flags by a
+    /// multiply and eight scalar stores, skipping the runs that kept none by a branch: 47 %
+    /// of the build's samples, against the test's 26 %.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn select<S: Simd, const PERIODIC: bool, const SURE: bool>(
@@ -187,7 +188,7 @@ impl Candidates {
         lim: impl Fn(usize) -> S::V,
         slim: impl Fn(usize) -> S::V,
         skip: usize,
-        masks: &mut Vec<[u8; 2]>,
+        Runs { masks, some }: &mut Runs,
         out: &mut Written,
     ) -> usize {
         let o = [xi.x, xi.y, xi.z].map(|c| s.splat(c));
@@ -222,20 +223,42 @@ impl Candidates {
             let others = !(1u8 << (skip % LANES));
             m.iter_mut().for_each(|b| *b &= others);
         }
+        // The runs that keep some (a third or less: most of the stencil lies beyond the
+        // radius), listed branch-free; only they are written.
+        some.clear();
+        some.resize(runs + 1, 0);
+        let mut count = 0;
+        for (r, m) in masks.iter().enumerate() {
+            some[count] = r as u32;
+            count += usize::from(m[0] != 0);
+        }
+        let some = &some[..count];
         out.make_room(self.len() + LANES);
         let start = out.len;
-        let runs = self.index.chunks_exact(LANES).zip(masks.iter());
+        let run = |r: u32| -> &[u32; LANES] {
+            let k = r as usize * LANES;
+            self.index[k..k + LANES].try_into().unwrap()
+        };
         if SURE {
-            for (run, m) in runs.clone() {
-                out.put(s, run.try_into().unwrap(), u32::from(m[1]));
+            for &r in some {
+                out.put(s, run(r), u32::from(masks[r as usize][1]));
             }
         }
         let sure = out.len - start;
-        for (run, m) in runs {
-            out.put(s, run.try_into().unwrap(), u32::from(m[0] & !m[1]));
+        for &r in some {
+            let m = masks[r as usize];
+            out.put(s, run(r), u32::from(m[0] & !m[1]));
         }
         sure
     }
+}
+
+/// Scratch of [`Candidates::select`]: per run, its masks (within `lim`, within `slim`); the
+/// runs that keep some.
+#[derive(Default)]
+struct Runs {
+    masks: Vec<[u8; 2]>,
+    some: Vec<u32>,
 }
 
 /// An index array written a run of [`LANES`] at a time ([`Candidates::select`]): `buf[..len]`
@@ -344,7 +367,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         let mut sidx = Written::default();
         let mut fluid: [Candidates; 2] = Default::default();
         let mut wall: [Candidates; 2] = Default::default();
-        let mut masks = Vec::new();
+        let mut runs = Runs::default();
         for &cell in cells {
             let span = grid.cell_span(cell);
             let stencil = grid.cell_stencil(grid.cell_coords(cell));
@@ -383,7 +406,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                 f.pad();
                 w.pad();
             }
-            let masks = &mut masks;
+            let runs = &mut runs;
             for i in span.clone() {
                 let xi = x[i];
                 let ci = class(i);
@@ -396,11 +419,11 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                     let lim = s.splat(r2[ci * nc]);
                     let slim = s.splat(if SURE { sr2[ci * nc] } else { 0.0 });
                     let (lim, slim) = (|_| lim, |_| slim);
-                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, masks, &mut idx)
+                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, runs, &mut idx)
                 } else {
                     let lanes = |c: &[Real], k: usize| s.load(c[k..k + 4].try_into().unwrap());
                     let (lim, slim) = (|k| lanes(&f.r2, k), |k| lanes(&f.sr2, k));
-                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, masks, &mut idx)
+                    f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, runs, &mut idx)
                 };
                 counts.push((idx.len - before) as u32);
                 let before = sidx.len;
@@ -415,7 +438,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                     lim,
                     slim,
                     usize::MAX,
-                    masks,
+                    runs,
                     &mut sidx,
                 );
                 scounts.push((sidx.len - before) as u32);
