@@ -223,8 +223,8 @@ impl Candidates {
             let others = !(1u8 << (skip % LANES));
             m.iter_mut().for_each(|b| *b &= others);
         }
-        // The runs that keep some (a third or less: most of the stencil lies beyond the
-        // radius), listed branch-free; only they are written.
+        // The runs that keep some (most of the stencil lies beyond the radius), listed
+        // branch-free; only they are written.
         some.clear();
         some.resize(runs + 1, 0);
         let mut count = 0;
