@@ -309,6 +309,7 @@ fn execute(scene: &Scene, output: &Path, quiet: bool) -> Result<(), Failure> {
     let shown = std::fs::canonicalize(output).unwrap_or_else(|_| output.to_path_buf());
     if !quiet {
         println!("{}", sim.timings().table().trim_end());
+        println!("{}", list_builds(&sim, summary.steps));
     }
     println!(
         "wrote {} frames (t = 0 .. {:.4} s, {} steps, {particles} particles at start, {:.1} s wall) to {}",
@@ -346,6 +347,21 @@ fn execute(scene: &Scene, output: &Path, quiet: bool) -> Result<(), Failure> {
             summary.frames
         ))),
     }
+}
+
+/// How often the run built its neighbour lists: a high neighbour-search share in the pass
+/// table with many builds points at fast particles against the skin.
+fn list_builds(sim: &sph_core::Simulation, steps: u64) -> String {
+    let skin = sim.params().neighbor_skin;
+    if skin == 0.0 {
+        return "neighbour lists: built every step (fluid.neighbor_skin = 0)".into();
+    }
+    let builds = sim.neighbor_rebuilds();
+    let plural = if builds == 1 { "" } else { "s" };
+    let per = steps as f64 / builds.max(1) as f64;
+    format!(
+        "neighbour lists: {builds} build{plural} in {steps} steps, one per {per:.1} steps (Verlet skin {skin} of the support, fluid.neighbor_skin)"
+    )
 }
 
 fn progress_bar(scene: &Scene, quiet: bool) -> ProgressBar {

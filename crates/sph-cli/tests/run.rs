@@ -26,6 +26,23 @@ fn run_writes_frames_and_prints_only_the_passes_that_ran() {
     ] {
         assert!(stdout.contains(pass), "{pass} missing from:\n{stdout}");
     }
+    // The list builds: at least the first, at most one per step, of the steps run.
+    let words = |prefix: &str| -> Vec<String> {
+        let line = stdout.lines().find(|l| l.starts_with(prefix)).unwrap_or("");
+        line.split_whitespace().map(str::to_owned).collect()
+    };
+    let lists = words("neighbour lists: ");
+    let wrote = words("wrote ");
+    let steps_of = |w: &[String], k: usize| w.get(k).and_then(|s| s.parse::<u64>().ok());
+    let (builds, steps) = (steps_of(&lists, 2), steps_of(&lists, 5));
+    let run = wrote
+        .iter()
+        .position(|w| w == "steps,")
+        .and_then(|k| steps_of(&wrote, k - 1));
+    assert!(
+        matches!((builds, steps), (Some(b), Some(s)) if b >= 1 && b <= s && Some(s) == run),
+        "{stdout}"
+    );
     for absent in ["split/merge", "surface tension", "wavelet"] {
         assert!(!stdout.contains(absent), "{absent} in:\n{stdout}");
     }
