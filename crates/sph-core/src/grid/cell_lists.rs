@@ -262,15 +262,23 @@ struct Runs {
 }
 
 /// An index array written a run of [`LANES`] at a time ([`Candidates::select`]): `buf[..len]`
-/// are the indices, the rest room for the next runs (grown, zeroed, only when short: resizing
-/// before every query zeroed its whole stencil's room, 6 % of the build).
-#[derive(Default)]
+/// are the indices, the rest room for the next runs (zeroed once per block and grown only
+/// when short: resizing before every query zeroed its whole stencil's room, 6 % of the
+/// build).
 struct Written {
     buf: Vec<u32>,
     len: usize,
 }
 
 impl Written {
+    /// Empty, with room for `n` indices (the transient memory of a block's lists).
+    fn with_room(n: usize) -> Self {
+        Self {
+            buf: vec![0; n],
+            len: 0,
+        }
+    }
+
     #[inline(always)]
     fn make_room(&mut self, n: usize) {
         if self.buf.len() < self.len + n {
@@ -362,9 +370,9 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         let nc = self.radius.len();
         let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
         let mut counts = Vec::with_capacity(n.len());
-        let mut idx = Written::default();
+        let mut idx = Written::with_room(n.len() * 40);
         let mut scounts = Vec::with_capacity(n.len());
-        let mut sidx = Written::default();
+        let mut sidx = Written::with_room(n.len() * 8);
         let mut fluid: [Candidates; 2] = Default::default();
         let mut wall: [Candidates; 2] = Default::default();
         let mut runs = Runs::default();
