@@ -262,27 +262,31 @@ struct Runs {
 }
 
 /// An index array written a run of [`LANES`] at a time ([`Candidates::select`]): `buf[..len]`
-/// are the indices, the rest room for the next runs (zeroed once per block and grown only
-/// when short: resizing before every query zeroed its whole stencil's room, 6 % of the
-/// build).
+/// are the indices, the rest room for the next runs (zeroed as it grows, not per query:
+/// resizing before every query zeroed its whole stencil's room, 6 % of the build).
 struct Written {
     buf: Vec<u32>,
     len: usize,
 }
 
 impl Written {
-    /// Empty, with room for `n` indices (the transient memory of a block's lists).
+    /// Empty, with capacity for `n` indices (the transient memory of a block's lists), not
+    /// yet touched: zeroing it at once made fresh pages fault in the walk's first queries.
     fn with_room(n: usize) -> Self {
         Self {
-            buf: vec![0; n],
+            buf: Vec::with_capacity(n),
             len: 0,
         }
     }
 
+    /// At least `n` entries of room past the indices: doubled within the capacity, past it
+    /// only as far as needed (`Vec` then grows its capacity as it does).
     #[inline(always)]
     fn make_room(&mut self, n: usize) {
-        if self.buf.len() < self.len + n {
-            self.buf.resize((self.len + n).max(2 * self.buf.len()), 0);
+        let want = self.len + n;
+        if self.buf.len() < want {
+            let doubled = (2 * self.buf.len()).min(self.buf.capacity());
+            self.buf.resize(want.max(doubled), 0);
         }
     }
 
