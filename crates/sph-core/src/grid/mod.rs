@@ -213,7 +213,7 @@ impl NeighborGrid {
             *e += 1;
         }
         // Each cell's code once (as a sort key it was computed, with three divisions, twice
-        // per comparison: 45 % of an update's instructions at 16k points).
+        // per comparison: the sort was 79 % of an update's instructions at 16k points).
         let [dx, dy, _] = self.dims;
         let (dx, dy) = (dx as usize, dy as usize);
         let mut keyed: Vec<(u64, u32)> = self
