@@ -199,17 +199,13 @@ impl Candidates {
         masks.resize(runs, [0; 2]);
         let n = runs * LANES;
         let (x, y, z) = (&self.x[..n], &self.y[..n], &self.z[..n]);
-        let quad = |c: &[Real], k: usize| {
-            let q: &[Real; 4] = c[k..k + 4].try_into().unwrap();
-            s.load(*q)
-        };
         for (r, run) in masks.iter_mut().enumerate() {
             let mut m = [0; 2];
             for h in [0, 4] {
                 let k = r * LANES + h;
-                let dx = image.wrap_lanes::<S, PERIODIC>(s, 0, o[0] - quad(x, k));
-                let dy = image.wrap_lanes::<S, PERIODIC>(s, 1, o[1] - quad(y, k));
-                let dz = image.wrap_lanes::<S, PERIODIC>(s, 2, o[2] - quad(z, k));
+                let dx = image.wrap_lanes::<S, PERIODIC>(s, 0, o[0] - quad(s, x, k));
+                let dy = image.wrap_lanes::<S, PERIODIC>(s, 1, o[1] - quad(s, y, k));
+                let dz = image.wrap_lanes::<S, PERIODIC>(s, 2, o[2] - quad(s, z, k));
                 // `Vec3::length_squared`'s order: (x x + y y) + z z.
                 let d2 = dx * dx + dy * dy + dz * dz;
                 m[0] |= (S::V::lt_mask(d2, lim(k)) << h) as u8;
@@ -226,7 +222,8 @@ impl Candidates {
         // The runs that keep some (most of the stencil lies beyond the radius), listed
         // branch-free; only they are written.
         some.clear();
-        some.resize(runs + 1, 0);
+        // Run `r` is written at `count <= r`.
+        some.resize(runs, 0);
         let mut count = 0;
         for (r, m) in masks.iter().enumerate() {
             some[count] = r as u32;
@@ -251,6 +248,14 @@ impl Candidates {
         }
         sure
     }
+}
+
+/// The four lanes `c[k..k + 4]` (one vector load: a fixed-size slice has no bounds check per
+/// lane, and indexing each lane compiled to four scalar loads and two inserts).
+#[inline(always)]
+fn quad<S: Simd>(s: S, c: &[Real], k: usize) -> S::V {
+    let q: &[Real; 4] = c[k..k + 4].try_into().unwrap();
+    s.load(*q)
 }
 
 /// Scratch of [`Candidates::select`]: per run, its masks (within `lim`, within `slim`); the
@@ -433,8 +438,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                     let (lim, slim) = (|_| lim, |_| slim);
                     f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, runs, &mut idx)
                 } else {
-                    let lanes = |c: &[Real], k: usize| s.load(c[k..k + 4].try_into().unwrap());
-                    let (lim, slim) = (|k| lanes(&f.r2, k), |k| lanes(&f.sr2, k));
+                    let (lim, slim) = (|k| quad(s, &f.r2, k), |k| quad(s, &f.sr2, k));
                     f.select::<S, PERIODIC, SURE>(s, xi, image, lim, slim, skip, runs, &mut idx)
                 };
                 counts.push((idx.len - before) as u32);

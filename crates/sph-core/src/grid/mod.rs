@@ -214,20 +214,10 @@ impl NeighborGrid {
         }
         // Each cell's code once (as a sort key it was computed, with three divisions, twice
         // per comparison: the sort was 79 % of an update's instructions at 16k points).
-        let [dx, dy, _] = self.dims;
-        let (dx, dy) = (dx as usize, dy as usize);
         let mut keyed: Vec<(u64, u32)> = self
             .occupied
             .par_iter()
-            .map(|&c| {
-                let l = c as usize;
-                let coords = [
-                    (l % dx) as u32,
-                    ((l / dx) % dy) as u32,
-                    (l / (dx * dy)) as u32,
-                ];
-                (morton::encode(coords), c)
-            })
+            .map(|&c| (morton::encode(self.cell_coords(c)), c))
             .collect();
         // Codes are unique per cell: the unstable sort has one result.
         keyed.par_sort_unstable_by_key(|&(code, _)| code);
