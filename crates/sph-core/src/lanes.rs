@@ -16,7 +16,7 @@
 use crate::domain::Domain;
 use crate::grid::Chunk;
 use crate::math::{Real, Vec3};
-use crate::simd::Simd;
+use crate::simd::{Lanes4, Simd};
 
 /// Pairs evaluated together.
 pub const LANES: usize = 4;
@@ -60,6 +60,33 @@ pub fn separations<S: Simd, const PERIODIC: bool>(
         return differences(s, xi, x, chunk);
     }
     lane_by_lane(s, chunk, |j| domain.separation(xi, x[j]))
+}
+
+/// [`separations`] for a pair loop not specialised on periodicity: the test is made per chunk
+/// (a branch the CPU predicts), the lanes are the same.
+#[inline(always)]
+pub fn separations_in<S: Simd>(
+    s: S,
+    domain: &Domain,
+    xi: Vec3,
+    x: &[Vec3],
+    chunk: &Chunk<LANES>,
+) -> [S::V; 3] {
+    if domain.is_periodic() {
+        separations::<S, true>(s, domain, xi, x, chunk)
+    } else {
+        separations::<S, false>(s, domain, xi, x, chunk)
+    }
+}
+
+/// `v` on the neighbours' lanes of `chunk`, `fill` on its padding lanes.
+#[inline(always)]
+pub fn live_or<S: Simd>(s: S, chunk: &Chunk<LANES>, v: S::V, fill: Real) -> S::V {
+    if chunk.is_full() {
+        return v;
+    }
+    let lane = s.load(std::array::from_fn(|l| l as Real));
+    S::V::lt_select(lane, s.splat(chunk.len() as Real), v, s.splat(fill))
 }
 
 /// `f(j)` for the neighbours `j` of `chunk`, one vector per component (a padding lane 0).

@@ -1,6 +1,7 @@
 //! Times each refinement criterion alone on the dam-break column (no step around it), the
 //! fastest of `repeats` calls: `cargo run --release -p sph-wavelet --example criteria_micro --
 //! [particles] [repeats]` (default 120000, 20). Set `RAYON_NUM_THREADS` for the thread count.
+//! Ends with a digest of the three results (equal digests: bitwise equal results).
 
 use sph_core::Real;
 use sph_wavelet::criterion::{
@@ -60,4 +61,13 @@ fn main() {
             rayon::current_num_threads()
         );
     }
+    // FNV-1a over the flags and the bits of the distances and energies.
+    let bytes = flags
+        .iter()
+        .map(|&f| u64::from(f))
+        .chain(d.iter().chain(&e).map(|v| v.to_bits()));
+    let digest = bytes.fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b).wrapping_mul(0x0100_0000_01b3)
+    });
+    println!("digest {digest:016x}");
 }

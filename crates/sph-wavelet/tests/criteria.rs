@@ -1,10 +1,11 @@
 //! The criteria on configurations with a known answer: uniform translation, a shear layer in
-//! a still block, and the surface and depth of a sphere and a box of fluid.
+//! a still block, and the surface and depth of a sphere and a box of fluid; and the lane forms
+//! of the pair sums against the same sums written one pair at a time.
 
 use sph_core::{Domain, Layer, LayerParams, Real, SimParams, SimulationBuilder, Vec3};
 use sph_wavelet::criterion::{
     Neighborhood, SurfaceDetector, WaveletForm, build_lists, detect_surface, distance_field,
-    wavelet_energy,
+    mexican_hat, wavelet_energy,
 };
 
 const S: Real = 0.02;
@@ -20,7 +21,9 @@ struct Cloud {
 
 impl Cloud {
     fn new(x: Vec<Vec3>) -> Self {
-        let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+        Self::in_domain(x, Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0)))
+    }
+    fn in_domain(x: Vec<Vec3>, domain: Domain) -> Self {
         let layers = SimParams::new(domain, S).layers();
         let layer = vec![Layer::Large; x.len()];
         let lists = build_lists(&domain, &layers, &x, &layer);
@@ -60,6 +63,107 @@ impl Cloud {
 fn block(n: [usize; 3]) -> Vec<Vec3> {
     let max = Vec3::new(n[0] as Real, n[1] as Real, n[2] as Real) * S;
     SimulationBuilder::lattice(-max / 2.0, max / 2.0, S)
+}
+
+/// The four partial sums of `sph_core::lanes` added in their fixed order.
+fn total(a: [Real; 4]) -> Real {
+    (a[0] + a[1]) + (a[2] + a[3])
+}
+
+/// Eqs 9-11 (relative form) one pair at a time: pair `k` of a list into the partial sums of
+/// lane `k mod 4`, as the lane loop adds it.
+fn energy_pairwise(c: &Cloud, v: &[Vec3]) -> Vec<Real> {
+    let m = c.layers.mass[0];
+    (0..c.x.len())
+        .map(|i| {
+            let s = c.layers.support[c.layer[i].index()];
+            let inv_s2 = 1.0 / (s * s);
+            let (mut psi, mut acc) = ([0.0; 4], [[0.0; 4]; 3]);
+            for (k, &j) in c.lists.of(i).iter().enumerate() {
+                let j = j as usize;
+                let q2 = c.domain.separation(c.x[i], c.x[j]).length_squared() * inv_s2;
+                let p = if q2 < 1.0 { mexican_hat(q2) } else { 0.0 };
+                let u = v[j] - v[i];
+                psi[k % 4] += p;
+                for (a, u) in acc.iter_mut().zip([u.x, u.y, u.z]) {
+                    a[k % 4] += u * p;
+                }
+            }
+            let acc = Vec3::new(total(acc[0]), total(acc[1]), total(acc[2]));
+            // `u_i - u_i + acc` of the relative form.
+            let u_hat = (Vec3::ZERO + acc) / (s.sqrt() * (1.0 + total(psi)));
+            0.5 * m * u_hat.length_squared()
+        })
+        .collect()
+}
+
+/// The offset detector one pair at a time, in the same lane order, with volume `vol`.
+fn surface_pairwise(c: &Cloud, vol: Real, threshold: Real) -> Vec<bool> {
+    (0..c.x.len())
+        .map(|i| {
+            let h = c.layers.support[c.layer[i].index()];
+            let (mut volume, mut first) = ([0.0; 4], [[0.0; 4]; 3]);
+            for (k, &j) in c.lists.of(i).iter().enumerate() {
+                let d = c.domain.separation(c.x[j as usize], c.x[i]);
+                let w = if d.length_squared() < h * h { vol } else { 0.0 };
+                volume[k % 4] += w;
+                for (f, d) in first.iter_mut().zip([d.x, d.y, d.z]) {
+                    f[k % 4] += d * w;
+                }
+            }
+            let f = Vec3::new(total(first[0]), total(first[1]), total(first[2]));
+            (f / (vol + total(volume))).length() > threshold * h
+        })
+        .collect()
+}
+
+/// The lane loops (vector loads of the neighbours' positions and velocities, padding lanes
+/// masked) give every bit of the sums written one pair at a time, in a closed box and in one
+/// periodic along x and y (the minimum image), on a jittered lattice with random velocities.
+#[test]
+fn lane_forms_give_the_bits_of_the_pairwise_sums() {
+    let mut rng = sph_core::rng::SplitMix64::new(7);
+    for periodic in [false, true] {
+        let half = Vec3::new(0.1, 0.1, 0.06);
+        let domain = Domain::new(-half, half).with_periodic([periodic, periodic, false]);
+        let x: Vec<Vec3> = SimulationBuilder::lattice(-half, half, S)
+            .into_iter()
+            .map(|p| {
+                let j = Vec3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), 0.0) * S;
+                domain.wrap(p + j)
+            })
+            .collect();
+        let c = Cloud::in_domain(x, domain);
+        let v: Vec<Vec3> = (0..c.x.len())
+            .map(|_| {
+                Vec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                )
+            })
+            .collect();
+        let (lanes, pairs) = (c.energy(&v, WaveletForm::Relative), energy_pairwise(&c, &v));
+        let same = lanes
+            .iter()
+            .zip(&pairs)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "periodic {periodic}: energies differ");
+        let threshold = 0.2;
+        let flags = c.surface(SurfaceDetector::Offset { threshold });
+        assert_eq!(
+            flags,
+            surface_pairwise(&c, S * S * S, threshold),
+            "periodic {periodic}"
+        );
+        let n_surface = flags.iter().filter(|&&f| f).count();
+        println!(
+            "periodic {periodic}: {} particles, {n_surface} on the surface, energies and flags equal",
+            c.x.len()
+        );
+        // The periodic box has no surface across x and y, the closed one has.
+        assert!(n_surface > 0 && n_surface < c.x.len());
+    }
 }
 
 #[test]

@@ -15,7 +15,7 @@ pub use surface::{SurfaceDetector, detect_surface};
 pub use wavelet_energy::{WaveletForm, mexican_hat, mexican_hat_lanes, wavelet_energy};
 
 use sph_core::grid::{Chunk, NeighborGrid, NeighborLists, Neighbors};
-use sph_core::lanes::LANES;
+use sph_core::lanes::{LANES, live_or, separations_in};
 use sph_core::simd::{Lanes4, Simd};
 use sph_core::{Boundary, Domain, Layer, LayerParams, Particles, Real, StepContext, Vec3};
 
@@ -96,11 +96,15 @@ pub(crate) fn psi_lanes<S: Simd>(
     chunk: &Chunk<LANES>,
     inv_s2: Real,
 ) -> S::V {
-    let mut q2 = [1.0; LANES];
-    sph_core::for_each_lane!(chunk, |l, j| {
-        q2[l] = nb.domain.separation(xi, nb.x[j]).length_squared() * inv_s2;
-    });
-    let (q2, one) = (s.load(q2), s.splat(1.0));
+    let [dx, dy, dz] = separations_in(s, nb.domain, xi, nb.x, chunk);
+    // `Vec3::length_squared`'s order, `(x x + y y) + z z`; a padding lane at `q^2 = 1`.
+    let q2 = live_or(
+        s,
+        chunk,
+        (dx * dx + dy * dy + dz * dz) * s.splat(inv_s2),
+        1.0,
+    );
+    let one = s.splat(1.0);
     // Every lane evaluated, then masked (a select, not a branch).
     S::V::lt_select(q2, one, mexican_hat_lanes(s, q2.min(one)), s.splat(0.0))
 }

@@ -21,7 +21,7 @@
 use super::Neighborhood;
 use rayon::prelude::*;
 use sph_core::grid::Pairs;
-use sph_core::lanes::{LANES, put3};
+use sph_core::lanes::{LANES, separations_in};
 use sph_core::simd::{Lanes4, ParticleMap, Simd, par_map};
 use sph_core::{Real, Vec3};
 
@@ -143,13 +143,14 @@ impl<V: Lanes4> Moments<V> {
         vol: &[Real],
     ) {
         for chunk in ids.chunks::<LANES>() {
-            let mut d = [[0.0; LANES]; 3];
             let mut v = [0.0; LANES];
             sph_core::for_each_lane!(chunk, |l, j| {
-                put3(&mut d, l, nb.domain.separation(x[j], xi));
                 v[l] = vol[j];
             });
-            let (dx, dy, dz) = (s.load(d[0]), s.load(d[1]), s.load(d[2]));
+            // `x_j - x_i` as `0 - (x_i - x_j)`: the same value (the minimum image is odd; a
+            // zero may change sign, which leaves the sums' bits as they are).
+            let zero = s.splat(0.0);
+            let [dx, dy, dz] = separations_in(s, nb.domain, xi, x, &chunk).map(|d| zero - d);
             let w = V::lt_select(
                 dx * dx + dy * dy + dz * dz,
                 s.splat(h2),

@@ -30,7 +30,7 @@
 //! percentile thresholds of [`crate::refine::EnergyThreshold`] to avoid picking absolute values.
 
 use super::{Neighborhood, psi_lanes};
-use sph_core::lanes::{LANES, put3};
+use sph_core::lanes::{LANES, differences};
 use sph_core::simd::{Lanes4, ParticleMap, Portable, Simd, par_map};
 use sph_core::{Real, Vec3};
 
@@ -154,13 +154,12 @@ impl ParticleMap for EnergyMap<'_> {
         let (mut psi_sum, mut acc) = (zero, [zero; 3]);
         for chunk in nb.lists.of(i).chunks::<LANES>() {
             let psi = psi_lanes(s, nb, xi, &chunk, inv_s2);
-            let mut u = [[0.0; LANES]; 3];
-            sph_core::for_each_lane!(chunk, |l, j| {
-                put3(&mut u, l, v[j] - origin);
-            });
+            // `u_j - origin` as `0 - (origin - u_j)`, the same value (a zero may change
+            // sign, which leaves the sums' bits as they are: they never hold -0).
+            let u = differences(s, origin, v, &chunk).map(|d| zero - d);
             psi_sum = psi_sum + psi;
             for k in 0..3 {
-                acc[k] = acc[k] + s.load(u[k]) * psi;
+                acc[k] = acc[k] + u[k] * psi;
             }
         }
         let acc = Vec3::new(acc[0].total(), acc[1].total(), acc[2].total());
