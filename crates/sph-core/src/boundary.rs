@@ -8,12 +8,11 @@
 
 use crate::domain::Domain;
 use crate::grid::{Chunk, NeighborLists};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, pair_pass};
 use crate::lanes::{LANES, separations};
 use crate::math::{Real, Vec3};
 use crate::particles::Particles;
-use crate::simd::Simd;
-use rayon::prelude::*;
+use crate::simd::{ParticleMap, Simd, par_map};
 
 /// Static boundary particles.
 #[derive(Clone, Debug, Default)]
@@ -66,27 +65,27 @@ impl Boundary {
         wall_to_fluid: &NeighborLists,
         fluid: &Particles,
     ) {
-        let x = &self.x;
-        self.pressure
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, pb)| {
-                let (mut sp, mut sw, mut sh) = (0.0, 0.0, Vec3::ZERO);
-                for &f in wall_to_fluid.of(b) {
-                    let f = f as usize;
-                    let r_wf = domain.separation(x[b], fluid.x[f]);
-                    let w = k[fluid.layer[f].index()].w(r_wf.length());
-                    sp += fluid.pressure[f] * w;
-                    sh += r_wf * (fluid.density[f] * w);
-                    sw += w;
-                }
-                let p = if sw > 0.0 {
-                    (sp + gravity.dot(sh)) / sw
-                } else {
-                    0.0
-                };
-                *pb = if clamp { p.max(0.0) } else { p };
-            });
+        // One fluid layer present: its kernel for every pair, no layer lookup per pair.
+        let (single, layer) = match fluid.count_per_layer() {
+            [_, 0] => (true, 0),
+            [0, _] => (true, 1),
+            _ => (false, 0),
+        };
+        let map = WallPressure {
+            k,
+            layer,
+            domain,
+            gravity,
+            clamp,
+            lists: wall_to_fluid,
+            x: &self.x,
+            fluid,
+        };
+        pair_pass!(
+            domain.is_periodic(),
+            single,
+            extrapolate::<K>(&map, &mut self.pressure)
+        );
     }
 
     /// Separations `x_i - x_b` and volumes `V_b` of one chunk of `x_i`'s wall neighbours, on
@@ -113,5 +112,64 @@ impl Boundary {
     pub fn memory_bytes(&self) -> usize {
         self.x.capacity() * std::mem::size_of::<Vec3>()
             + self.volume.capacity() * std::mem::size_of::<Real>()
+    }
+}
+
+/// The inputs of [`Boundary::extrapolate_pressure`].
+struct WallPressure<'a, K> {
+    k: &'a [K; 2],
+    /// The fluid layer present, when only one is.
+    layer: usize,
+    domain: &'a Domain,
+    gravity: Vec3,
+    clamp: bool,
+    lists: &'a NeighborLists,
+    x: &'a [Vec3],
+    fluid: &'a Particles,
+}
+
+/// [`Boundary::extrapolate_pressure`] specialised on periodicity and on one fluid layer, in
+/// parallel blocks compiled for the CPU's vector instructions ([`par_map`]). Each wall
+/// particle's sums run over its list in order, one pair at a time, as before.
+fn extrapolate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
+    map: &WallPressure<'_, K>,
+    out: &mut [Real],
+) {
+    par_map(&Extrapolated::<K, PERIODIC, SINGLE>(map), out);
+}
+
+/// One wall particle's pressure, eq 27 of Adami et al. 2012.
+struct Extrapolated<'w, 'a, K, const PERIODIC: bool, const SINGLE: bool>(&'w WallPressure<'a, K>);
+
+impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
+    for Extrapolated<'_, '_, K, PERIODIC, SINGLE>
+{
+    type Out = Real;
+
+    #[inline(always)]
+    fn at<S: Simd>(&self, _: S, b: usize) -> Real {
+        let m = self.0;
+        let f = m.fluid;
+        // Every column cut to the positions' length: one bounds check per pair.
+        let n = f.x.len();
+        let (x, pressure, density, layer) =
+            (&f.x, &f.pressure[..n], &f.density[..n], &f.layer[..n]);
+        let xb = m.x[b];
+        let (mut sp, mut sw, mut sh) = (0.0, 0.0, Vec3::ZERO);
+        for &j in m.lists.of(b) {
+            let j = j as usize;
+            let r_wf = m.domain.separation_as::<PERIODIC>(xb, x[j]);
+            let kj = &m.k[if SINGLE { m.layer } else { layer[j].index() }];
+            let w = kj.w(r_wf.length());
+            sp += pressure[j] * w;
+            sh += r_wf * (density[j] * w);
+            sw += w;
+        }
+        let p = if sw > 0.0 {
+            (sp + m.gravity.dot(sh)) / sw
+        } else {
+            0.0
+        };
+        if m.clamp { p.max(0.0) } else { p }
     }
 }
