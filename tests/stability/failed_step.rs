@@ -27,6 +27,40 @@ fn injected_nan_is_reported_and_stays_reported() {
     }
 }
 
+/// An extra force that writes a NaN into one particle's acceleration: the step fails with
+/// `NonFinite` naming the acceleration and that particle (before, the largest magnitude
+/// skipped the NaN, and the step reported the velocity it made instead).
+#[test]
+fn a_nan_acceleration_is_reported_as_the_acceleration() {
+    struct NanForce;
+    impl sph_core::Force for NanForce {
+        fn name(&self) -> &'static str {
+            "nan force"
+        }
+        fn apply(
+            &mut self,
+            _: &sph_core::StepContext<'_>,
+            _: &mut sph_core::Particles,
+            acc: &mut [Vec3],
+        ) {
+            acc[23].y = Real::NAN;
+        }
+    }
+    let mut sim = DamBreak::build(DamBreak::params(10, KernelKind::default()));
+    sim.step().unwrap();
+    let id = sim.particles().id[23];
+    sim.add_force(Box::new(NanForce));
+    match sim.step() {
+        Err(StepError::NonFinite {
+            quantity, id: got, ..
+        }) => {
+            assert_eq!(quantity, "acceleration");
+            assert_eq!(got, id);
+        }
+        other => panic!("expected NonFinite acceleration, got {other:?}"),
+    }
+}
+
 /// A physical blow-up (fixed step at `C0 = 3`, limit out of the way, see `cfl_sweep`): the
 /// error comes within 20 steps, and five more calls to `step` never return `Ok` with a
 /// non-finite store, nor panic.

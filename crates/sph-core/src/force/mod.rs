@@ -318,7 +318,28 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
     }
 }
 
-/// Largest `|a|` (m/s^2), for the body-force time-step limit.
+/// Largest `|a|` (m/s^2), for the body-force time-step limit; infinite when some acceleration
+/// is not finite (a NaN magnitude would be skipped by the maximum, and the step would report
+/// the velocity it makes instead of the acceleration).
 pub(crate) fn max_acceleration(a: &[Vec3]) -> Real {
-    crate::reduce::max_idx(a.len(), |i| a[i].length())
+    crate::reduce::max_idx(a.len(), |i| {
+        if a[i].is_finite() {
+            a[i].length()
+        } else {
+            Real::INFINITY
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_acceleration_makes_the_largest_infinite() {
+        let mut a = vec![Vec3::new(0.0, 3.0, -4.0); 9];
+        assert_eq!(max_acceleration(&a), 5.0);
+        a[7].x = Real::NAN;
+        assert_eq!(max_acceleration(&a), Real::INFINITY);
+    }
 }
