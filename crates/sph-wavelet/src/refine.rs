@@ -408,7 +408,9 @@ impl Pass for SurfacePass {
         self.config.runs(step)
     }
     fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
-        let volume: Vec<Real> = p.mass.iter().zip(&p.density).map(|(m, r)| m / r).collect();
+        let volume: Vec<Real> = (p.mass.par_iter().zip(&p.density))
+            .map(|(m, r)| m / r)
+            .collect();
         let mut flags = vec![false; p.len()];
         {
             let mut scratch = None;
@@ -417,9 +419,8 @@ impl Pass for SurfacePass {
             detect_surface(&nb, &volume, self.config.surface, &mut flags);
         }
         let c = p.register_column(SURFACE_COLUMN, 0.0);
-        for (o, f) in p.column_mut(c).iter_mut().zip(&flags) {
-            *o = if *f { 1.0 } else { 0.0 };
-        }
+        (p.column_mut(c).par_iter_mut().zip(&flags))
+            .for_each(|(o, f)| *o = if *f { 1.0 } else { 0.0 });
         Ok(PassOutcome::default())
     }
 }
@@ -449,7 +450,7 @@ impl Pass for DistanceFieldPass {
     }
     fn run(&mut self, ctx: &StepContext<'_>, p: &mut Particles) -> Result<PassOutcome, StepError> {
         let sc = p.register_column(SURFACE_COLUMN, 0.0);
-        let surface: Vec<bool> = p.column(sc).iter().map(|s| *s > 0.5).collect();
+        let surface: Vec<bool> = p.column(sc).par_iter().map(|s| *s > 0.5).collect();
         let mut d = vec![0.0; p.len()];
         {
             let mut scratch = None;
