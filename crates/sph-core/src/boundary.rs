@@ -66,11 +66,8 @@ impl Boundary {
         fluid: &Particles,
     ) {
         // One fluid layer present: its kernel for every pair, no layer lookup per pair.
-        let (single, layer) = match fluid.count_per_layer() {
-            [_, 0] => (true, 0),
-            [0, _] => (true, 1),
-            _ => (false, 0),
-        };
+        let only = fluid.only_layer();
+        let (single, layer) = (only.is_some(), only.unwrap_or(0));
         let map = WallPressure {
             k,
             layer,

@@ -7,7 +7,7 @@ use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
 use crate::kernel::{Kernel, pair_pass};
-use crate::lanes::{LANES, separations};
+use crate::lanes::{LANES, live_or, separations};
 use crate::math::Real;
 use crate::math::Vec3;
 use crate::multifluid::{MaterialTable, Summation};
@@ -115,13 +115,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             // One mass: `m_i` on the live lanes, 0 on padding ones (lane `l` is live when
             // `l < len`), a select instead of four loads.
             let mj = if SINGLE {
-                let lane = s.load(std::array::from_fn(|l| l as Real));
-                S::V::lt_select(
-                    lane,
-                    s.splat(chunk.len() as Real),
-                    s.splat(mass[i]),
-                    s.splat(0.0),
-                )
+                live_or(s, &chunk, s.splat(mass[i]), 0.0)
             } else {
                 s.load(mj)
             };

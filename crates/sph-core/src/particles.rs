@@ -253,6 +253,16 @@ impl Particles {
         [self.len() - small, small]
     }
 
+    /// The index of the one layer every particle is in (0 for no particles), or `None` when
+    /// both layers are present.
+    pub fn only_layer(&self) -> Option<usize> {
+        match self.count_per_layer() {
+            [_, 0] => Some(0),
+            [0, _] => Some(1),
+            _ => None,
+        }
+    }
+
     /// `true` when every particle is in one layer and has one mass: the pair loops then take
     /// the neighbours' mass from the particle itself instead of loading it per neighbour (the
     /// same values, so the same bits).

@@ -251,10 +251,9 @@ impl Simulation {
     /// The smallest and the largest support of the layers present.
     fn supports_present(&self) -> (Real, Real) {
         let support = self.layers.support;
-        match self.particles.count_per_layer() {
-            [_, 0] => (support[0], support[0]),
-            [0, _] => (support[1], support[1]),
-            _ => (support[0].min(support[1]), self.layers.max_support()),
+        match self.particles.only_layer() {
+            Some(l) => (support[l], support[l]),
+            None => (support[0].min(support[1]), self.layers.max_support()),
         }
     }
 
@@ -571,10 +570,9 @@ impl Simulation {
         let support = self.layers.support;
         // One layer present: one radius class, no per-candidate class lookup.
         let (classes, radii): (LayerClass, std::ops::Range<usize>) =
-            match self.particles.count_per_layer() {
-                [_, 0] => (|_, _| 0, 0..1),
-                [0, _] => (|_, _| 0, 1..2),
-                _ => (|l, i| l[i].index(), 0..2),
+            match self.particles.only_layer() {
+                Some(l) => (|_, _| 0, l..l + 1),
+                None => (|l, i| l[i].index(), 0..2),
             };
         let class = |i: usize| classes(layer, i);
         let adami =

@@ -2,6 +2,7 @@
 //! a still block, and the surface and depth of a sphere and a box of fluid; and the lane forms
 //! of the pair sums against the same sums written one pair at a time.
 
+use sph_core::simd::{Lanes4, Portable, Simd};
 use sph_core::{Domain, Layer, LayerParams, Real, SimParams, SimulationBuilder, Vec3};
 use sph_wavelet::criterion::{
     Neighborhood, SurfaceDetector, WaveletForm, build_lists, detect_surface, distance_field,
@@ -67,7 +68,7 @@ fn block(n: [usize; 3]) -> Vec<Vec3> {
 
 /// The four partial sums of `sph_core::lanes` added in their fixed order.
 fn total(a: [Real; 4]) -> Real {
-    (a[0] + a[1]) + (a[2] + a[3])
+    Portable.load(a).total()
 }
 
 /// Eqs 9-11 (relative form) one pair at a time: pair `k` of a list into the partial sums of
