@@ -55,7 +55,11 @@ fn main() {
     let parts = sim
         .memory_parts()
         .map(|(name, b)| format!("{name} {:.0}", b as f64 / n as f64));
-    println!("bytes/fluid particle by part: {}", parts.join(", "));
+    println!(
+        "bytes/fluid particle by part: {}; wide fluid lists {:.2} %",
+        parts.join(", "),
+        100.0 * sim.neighbor_lists().built().wide_share()
+    );
 }
 
 /// CPU time of every thread of this process (ns), from `/proc/self/task/*/schedstat`; unlike

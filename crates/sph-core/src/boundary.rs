@@ -153,7 +153,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             (&f.x, &f.pressure[..n], &f.density[..n], &f.layer[..n]);
         let xb = m.x[b];
         let (mut sp, mut sw, mut sh) = (0.0, 0.0, Vec3::ZERO);
-        for &j in m.lists.of(b) {
+        m.lists.of(b).iter().for_each(|j| {
             let j = j as usize;
             let r_wf = m.domain.separation_as::<PERIODIC>(xb, x[j]);
             let kj = &m.k[if SINGLE { m.layer } else { layer[j].index() }];
@@ -161,7 +161,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             sp += pressure[j] * w;
             sh += r_wf * (density[j] * w);
             sw += w;
-        }
+        });
         let p = if sw > 0.0 {
             (sp + m.gravity.dot(sh)) / sw
         } else {

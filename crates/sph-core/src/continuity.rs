@@ -139,7 +139,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let tiny = s.splat(1e-9 * hi);
         let (one, half) = (s.splat(1.0), s.splat(0.5));
         let (mut div, mut diff) = (s.splat(0.0), s.splat(0.0));
-        for chunk in a.nb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(a.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
             let vij = differences(s, vi, v, &chunk);
             let (mut mj, mut rhoj) = ([0.0; LANES], [1.0; LANES]);
@@ -186,14 +186,14 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                 let drho = s.load(rhoj) - s.splat(rho_i) - hx;
                 diff = diff + s.load(same) * drho * (-(d2 * m_dw));
             }
-        }
+        });
         let mut wall = s.splat(0.0);
-        for chunk in a.bnb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(a.bnb.of(i).chunks::<LANES>(), |chunk| {
             let ([dx, dy, dz], vb) = a.boundary.gather::<S, PERIODIC>(s, domain, xi, &chunk);
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             let vx = s.splat(vi.x) * dx + s.splat(vi.y) * dy + s.splat(vi.z) * dz;
             wall = wall + vb * vx * (ki.dw_dr_lanes(s, r) / r.max(tiny));
-        }
+        });
         rho_i * (div.total() + wall.total()) + dcoef * diff.total()
     }
 }

@@ -103,7 +103,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
         // (or volume), so it adds exactly 0.
         let mut sum = s.splat(0.0);
-        for chunk in self.nb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(self.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
             let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
             if !SINGLE {
@@ -132,14 +132,14 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                 half * (wi + wj)
             };
             sum = sum + mj * w;
-        }
+        });
         let sum = mass[i] * ki.w_zero() + sum.total();
         let mut wall = s.splat(0.0);
-        for chunk in self.bnb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(self.bnb.of(i).chunks::<LANES>(), |chunk| {
             let ([dx, dy, dz], vb) = self.boundary.gather::<S, PERIODIC>(s, domain, xi, &chunk);
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
             wall = wall + vb * ki.w_lanes(s, r);
-        }
+        });
         let wall = wall.total();
         // Eq 4: `1 sum + rho0 wall` (the scale 1 is exact); multi-fluid: `rho0_k (sum + wall)`.
         let m = self.table.index(self.material, i);

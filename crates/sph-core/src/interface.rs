@@ -108,7 +108,7 @@ pub(crate) fn correct<K: Kernel>(
     // wider (see the constant): no kernel work yet.
     (0..n)
         .into_par_iter()
-        .map(|i| nb.of(i).iter().any(|&j| layer[j as usize] != layer[i]))
+        .map(|i| nb.of(i).iter().any(|j| layer[j as usize] != layer[i]))
         .collect_into_vec(&mut sc.mask);
     for _ in 0..MASK_RINGS {
         grow(nb, &sc.mask, &mut sc.grown);
@@ -131,7 +131,7 @@ pub(crate) fn correct<K: Kernel>(
             let i = i as usize;
             let ki = &k[layer[i].index()];
             let mut row = Row::default();
-            for &j in nb.of(i) {
+            for j in nb.of(i) {
                 let j = j as usize;
                 let xij = domain.separation(x[i], x[j]);
                 let r = xij.length();
@@ -148,7 +148,7 @@ pub(crate) fn correct<K: Kernel>(
                 row.pairs.push((j as u32, w));
             }
             if candidate[i] {
-                for &b in bnb.of(i) {
+                for b in bnb.of(i) {
                     let b = b as usize;
                     let xib = domain.separation(x[i], boundary.x[b]);
                     let r = xib.length();
@@ -221,7 +221,7 @@ pub(crate) fn correct<K: Kernel>(
             if mask[i] {
                 // Adami: `-psi (q_i + p_b/rho0^2) G_ib`; Akinci: `-psi q_i G_ib`.
                 let ki = &k[layer[i].index()];
-                for &b in bnb.of(i) {
+                for b in bnb.of(i) {
                     let b = b as usize;
                     let r = domain.separation(x[i], boundary.x[b]).length();
                     if r >= ki.support() {
@@ -247,6 +247,6 @@ pub(crate) fn correct<K: Kernel>(
 fn grow(nb: &Neighbors, mask: &[bool], out: &mut Vec<bool>) {
     (0..mask.len())
         .into_par_iter()
-        .map(|i| mask[i] || nb.of(i).iter().any(|&j| mask[j as usize]))
+        .map(|i| mask[i] || nb.of(i).iter().any(|j| mask[j as usize]))
         .collect_into_vec(out);
 }

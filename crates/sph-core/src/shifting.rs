@@ -224,7 +224,7 @@ impl Gradients {
         let mut gv = VelocityGradient::default();
         let mut grho = Vec3::ZERO;
         let mut div = 0.0;
-        for &j in fluid {
+        for j in fluid {
             let j = j as usize;
             if let Some((d, g, w)) = pair(p.x[j], p.layer[j].index()) {
                 let vj = p.mass[j] / p.density[j];
@@ -237,7 +237,7 @@ impl Gradients {
                 grho += g * (vj * (p.density[j] - p.density[i]));
             }
         }
-        for &b in walls {
+        for b in walls {
             let b = b as usize;
             if let Some((d, g, w)) = pair(boundary.x[b], li) {
                 c += g * (boundary.volume[b] * tensile(w));

@@ -641,7 +641,7 @@ pub fn decide(
             .into_par_iter()
             .map(|i| {
                 mergeable[i]
-                    && nb.lists.of(i).iter().all(|&j| {
+                    && nb.lists.of(i).iter().all(|j| {
                         let j = j as usize;
                         p.layer[j] == Layer::Large
                             || mergeable[j]
@@ -662,7 +662,7 @@ pub fn decide(
             continue;
         }
         partners.clear();
-        partners.extend(nb.lists.of(i).iter().filter_map(|&j| {
+        partners.extend(nb.lists.of(i).iter().filter_map(|j| {
             let j = j as usize;
             let r2 = nb.domain.separation(nb.x[i], nb.x[j]).length_squared();
             // Particles of different materials never merge (issue #8).
@@ -728,7 +728,7 @@ fn keep_children_off_walls(
         .splits
         .par_iter()
         .map(|&i| {
-            let near = bnb.of(i).iter().map(|&b| {
+            let near = bnb.of(i).iter().map(|b| {
                 let b = b as usize;
                 let d = domain.separation(p.x[i], walls.x[b]).length();
                 (d, WALL_CLEARANCE * walls.volume[b].cbrt())

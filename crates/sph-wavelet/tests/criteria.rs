@@ -80,7 +80,7 @@ fn energy_pairwise(c: &Cloud, v: &[Vec3]) -> Vec<Real> {
             let s = c.layers.support[c.layer[i].index()];
             let inv_s2 = 1.0 / (s * s);
             let (mut psi, mut acc) = ([0.0; 4], [[0.0; 4]; 3]);
-            for (k, &j) in c.lists.of(i).iter().enumerate() {
+            for (k, j) in c.lists.of(i).iter().enumerate() {
                 let j = j as usize;
                 let q2 = c.domain.separation(c.x[i], c.x[j]).length_squared() * inv_s2;
                 let p = if q2 < 1.0 { mexican_hat(q2) } else { 0.0 };
@@ -104,7 +104,7 @@ fn surface_pairwise(c: &Cloud, vol: Real, threshold: Real) -> Vec<bool> {
         .map(|i| {
             let h = c.layers.support[c.layer[i].index()];
             let (mut volume, mut first) = ([0.0; 4], [[0.0; 4]; 3]);
-            for (k, &j) in c.lists.of(i).iter().enumerate() {
+            for (k, j) in c.lists.of(i).iter().enumerate() {
                 let d = c.domain.separation(c.x[j as usize], c.x[i]);
                 let w = if d.length_squared() < h * h { vol } else { 0.0 };
                 volume[k % 4] += w;

@@ -173,7 +173,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         // `(v_j - v_i) c_ij` (eq 15), on the lanes of `crate::simd`.
         let mut sp = [s.splat(0.0); 3];
         let mut sv = [s.splat(0.0); 3];
-        for chunk in self.nb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(self.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, self.domain, xi, x, &chunk);
             let [vx, vy, vz] = differences(s, vi, v, &chunk);
             let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
@@ -258,7 +258,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 let c = S::V::lt_select(zero, r, c, zero);
                 sv = [sv[0] + vx * c, sv[1] + vy * c, sv[2] + vz * c];
             }
-        }
+        });
         let total = |a: [S::V; 3]| Vec3::new(a[0].total(), a[1].total(), a[2].total());
         self.g + total(sp) + self.wall_terms(s, i, ki, rho0_i) + total(sv) * (mu / rho_i)
     }
@@ -283,7 +283,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
         };
         let zero = s.splat(0.0);
         let mut sp = [zero; 3];
-        for chunk in self.bnb.of(i).chunks::<LANES>() {
+        crate::for_each_chunk!(self.bnb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, self.domain, xi, &boundary.x, &chunk);
             let (mut psi, mut pb) = ([0.0; LANES], [0.0; LANES]);
             crate::for_each_lane!(chunk, |l, b| {
@@ -313,7 +313,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
             let dw = ki.dw_dr_lanes(s, r);
             let sc = S::V::lt_select(zero, r, (t * den + num) * dw / (r * den), zero);
             sp = [sp[0] + dx * sc, sp[1] + dy * sc, sp[2] + dz * sc];
-        }
+        });
         Vec3::new(sp[0].total(), sp[1].total(), sp[2].total())
     }
 }

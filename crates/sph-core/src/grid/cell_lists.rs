@@ -13,8 +13,8 @@
 
 use super::NeighborGrid;
 use super::NeighborLists;
-use super::neighbor_lists::{Block, ListsMut};
-use super::neighbors::sure_front;
+use super::neighbor_lists::{Block, ListMut, ListsMut};
+use super::neighbors::{sure_front, wide_index};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use crate::simd::{Lanes4, Simd, Vectorised, vectorised};
@@ -586,47 +586,136 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
         mut lists: [ListsMut<'_>; 2],
         kept: [&mut [u32]; 2],
     ) {
-        let (x, class, r2, nc) = (self.x, &self.class, self.r2, self.radius.len());
-        let d2 = |xi: Vec3, xj: Vec3| self.image.d2::<PERIODIC>(xi, xj);
-        let mut scratch = Vec::new();
+        let (x, r2, nc) = (self.x, self.r2, self.radius.len());
+        let mut scratch = Scratch::default();
         let [fluid, walls] = &mut lists;
         let [kept_fluid, kept_walls] = kept;
         debug_assert!(fluid.len() == kept_fluid.len() && walls.len() == kept_walls.len());
         for (k, (kf, kw)) in kept_fluid.iter_mut().zip(kept_walls).enumerate() {
             let i = first + k;
             let xi = x[i];
-            let ci = class(i);
+            let ci = self.class(i);
             let ri = self.radius[ci].max(0.0);
-            // One radius: the distances four at a time (an open domain; [`partition_within`]).
-            let within = |tail: &mut [u32], scratch: &mut Vec<u32>, p: &[Vec3], lim: Real| {
-                if PERIODIC {
-                    partition(tail, scratch, |j| d2(xi, p[j]) < lim)
-                } else {
-                    partition_within(s, &self.image, tail, scratch, xi, p, lim)
-                }
-            };
-            let tail = &mut fluid.of_mut(k)[sure_front(self.sure[0], i)..];
-            *kf = if self.single {
-                within(tail, &mut scratch, x, r2[ci * nc])
+            let fluid_limit = if self.single {
+                Limit::One(r2[ci * nc])
             } else {
-                let row = &r2[ci * nc..(ci + 1) * nc];
-                partition(tail, &mut scratch, |j| d2(xi, x[j]) < row[class(j)])
+                Limit::OfClass(&r2[ci * nc..(ci + 1) * nc])
+            };
+            let front = sure_front(self.sure[0], i);
+            *kf = match fluid.of_mut(k) {
+                ListMut::Narrow(l, base) => {
+                    let tail = (&mut l[front..], base);
+                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, x, fluid_limit)
+                }
+                ListMut::Wide(l) => {
+                    let tail = (&mut l[front..], 0);
+                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, x, fluid_limit)
+                }
             } as u32;
-            let tail = &mut walls.of_mut(k)[sure_front(self.sure[1], i)..];
-            *kw = within(tail, &mut scratch, self.static_x, ri * ri) as u32;
+            let (front, limit) = (sure_front(self.sure[1], i), Limit::One(ri * ri));
+            let p = self.static_x;
+            *kw = match walls.of_mut(k) {
+                ListMut::Narrow(l, base) => {
+                    let tail = (&mut l[front..], base);
+                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, p, limit)
+                }
+                ListMut::Wide(l) => {
+                    let tail = (&mut l[front..], 0);
+                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, p, limit)
+                }
+            } as u32;
+        }
+    }
+
+    #[inline(always)]
+    fn class(&self, i: usize) -> usize {
+        (self.class)(i)
+    }
+
+    /// Partitions one list's candidates `(entries, base)` ([`Entry`]) by the distance test
+    /// against the points `p` within `limit`: the candidates in range first ([`partition`]).
+    /// One radius on an open domain: the distances four at a time ([`partition_within`]).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn partition<S: Simd, E: Entry, const PERIODIC: bool>(
+        &self,
+        s: S,
+        (list, base): (&mut [E], u32),
+        scratch: &mut Scratch,
+        xi: Vec3,
+        p: &[Vec3],
+        limit: Limit<'_>,
+    ) -> usize {
+        let d2 = |j: usize| self.image.d2::<PERIODIC>(xi, p[j]);
+        let scratch = E::scratch(scratch);
+        match limit {
+            Limit::One(lim) if !PERIODIC => {
+                partition_within(s, &self.image, list, base, scratch, xi, p, lim)
+            }
+            Limit::One(lim) => partition(list, base, scratch, |j| d2(j) < lim),
+            Limit::OfClass(row) => partition(list, base, scratch, |j| d2(j) < row[self.class(j)]),
         }
     }
 }
 
-/// Reorders `list` so that the indices `j` with `keep(j)` come first and the others after
-/// them, each part in its order, and returns the size of the first part. Branch-free
-/// ([`Parts`]); `scratch` holds the second part meanwhile.
+/// The squared radius of a list's distance test: one, or one per radius class of the
+/// candidate.
+#[derive(Clone, Copy)]
+enum Limit<'a> {
+    One(Real),
+    OfClass(&'a [Real]),
+}
+
+/// One entry of a list ([`super::NeighborLists`]): a narrow list's one unit, a wide list's
+/// two.
+trait Entry: Copy + Default {
+    /// The index the entry stands for, `base` the index of a narrow list's unit 0.
+    fn index(self, base: u32) -> u32;
+    /// This entry kind's part of the scratch.
+    fn scratch(s: &mut Scratch) -> &mut Vec<Self>;
+}
+
+impl Entry for [u16; 1] {
+    #[inline(always)]
+    fn index(self, base: u32) -> u32 {
+        base.wrapping_add(self[0].into())
+    }
+    fn scratch(s: &mut Scratch) -> &mut Vec<Self> {
+        &mut s.narrow
+    }
+}
+
+impl Entry for [u16; 2] {
+    #[inline(always)]
+    fn index(self, _: u32) -> u32 {
+        wide_index(self[0], self[1])
+    }
+    fn scratch(s: &mut Scratch) -> &mut Vec<Self> {
+        &mut s.wide
+    }
+}
+
+/// The second parts of [`partition`]s, one buffer per [`Entry`] kind.
+#[derive(Default)]
+struct Scratch {
+    narrow: Vec<[u16; 1]>,
+    wide: Vec<[u16; 2]>,
+}
+
+/// Reorders `list` (entries of `base`, [`Entry`]) so that the indices `j` with `keep(j)`
+/// come first and the others after them, each part in its order, and returns the size of
+/// the first part. Branch-free ([`Parts`]); `scratch` holds the second part meanwhile.
 #[inline(always)]
-fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> bool) -> usize {
+fn partition<E: Entry>(
+    list: &mut [E],
+    base: u32,
+    scratch: &mut Vec<E>,
+    keep: impl Fn(usize) -> bool,
+) -> usize {
     let mut parts = Parts::new(list, scratch);
     for k in 0..parts.list.len() {
-        let j = parts.list[k];
-        parts.put(j, keep(j as usize));
+        let e = parts.list[k];
+        parts.put(e, keep(e.index(base) as usize));
     }
     parts.finish()
 }
@@ -636,11 +725,12 @@ fn partition(list: &mut [u32], scratch: &mut Vec<u32>, keep: impl Fn(usize) -> b
 /// same bits, and the lists of the cell walk.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn partition_within<S: Simd>(
+fn partition_within<S: Simd, E: Entry>(
     s: S,
     image: &Image,
-    list: &mut [u32],
-    scratch: &mut Vec<u32>,
+    list: &mut [E],
+    base: u32,
+    scratch: &mut Vec<E>,
     xi: Vec3,
     p: &[Vec3],
     lim: Real,
@@ -651,36 +741,36 @@ fn partition_within<S: Simd>(
     let whole = n - n % 4;
     for k in (0..whole).step_by(4) {
         // Read before written: the writes reach at most position `k + 3`.
-        let idx: [u32; 4] = parts.list[k..k + 4].try_into().unwrap();
-        let [dx, dy, dz] = s.differences(xi, p, &idx);
+        let entries: [E; 4] = parts.list[k..k + 4].try_into().unwrap();
+        let [dx, dy, dz] = s.differences(xi, p, &entries.map(|e| e.index(base)));
         let d2 = dx * dx + dy * dy + dz * dz;
         let flags = S::V::lt_select(d2, limv, one, zero).to_array();
-        for (&j, &f) in idx.iter().zip(&flags) {
-            parts.put(j, f != 0.0);
+        for (&e, &f) in entries.iter().zip(&flags) {
+            parts.put(e, f != 0.0);
         }
     }
     for k in whole..n {
-        let j = parts.list[k];
-        parts.put(j, image.d2::<false>(xi, p[j as usize]) < lim);
+        let e = parts.list[k];
+        parts.put(e, image.d2::<false>(xi, p[e.index(base) as usize]) < lim);
     }
     parts.finish()
 }
 
-/// The two parts of a [`partition`] while its list is read in order: every index is written
-/// to the end of both (the first part in place: its end never passes the index read) and
+/// The two parts of a [`partition`] while its list is read in order: every entry is written
+/// to the end of both (the first part in place: its end never passes the entry read) and
 /// only its own part's end advances.
-struct Parts<'a> {
-    list: &'a mut [u32],
-    other: &'a mut [u32],
+struct Parts<'a, E> {
+    list: &'a mut [E],
+    other: &'a mut [E],
     kept: usize,
     rejected: usize,
 }
 
-impl<'a> Parts<'a> {
+impl<'a, E: Entry> Parts<'a, E> {
     #[inline(always)]
-    fn new(list: &'a mut [u32], scratch: &'a mut Vec<u32>) -> Self {
+    fn new(list: &'a mut [E], scratch: &'a mut Vec<E>) -> Self {
         if scratch.len() < list.len() {
-            scratch.resize(list.len(), 0);
+            scratch.resize(list.len(), E::default());
         }
         let other = &mut scratch[..list.len()];
         Self {
@@ -691,11 +781,11 @@ impl<'a> Parts<'a> {
         }
     }
 
-    /// Puts the next index read, `j`, in the first part if `keep`.
+    /// Puts the next entry read, `e`, in the first part if `keep`.
     #[inline(always)]
-    fn put(&mut self, j: u32, keep: bool) {
-        self.list[self.kept] = j;
-        self.other[self.rejected] = j;
+    fn put(&mut self, e: E, keep: bool) {
+        self.list[self.kept] = e;
+        self.other[self.rejected] = e;
         self.kept += usize::from(keep);
         self.rejected += usize::from(!keep);
     }

@@ -1,8 +1,9 @@
 //! Compressed (CSR) neighbour lists, built once per step and shared by every pass.
 
 use super::NeighborGrid;
-use super::Neighbors;
 use super::cell_lists::Sure;
+use super::neighbors::wide_index;
+use super::{Neighbors, Pairs};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
@@ -13,10 +14,73 @@ const BLOCK: usize = 256;
 
 /// For each query point `i`, the target points `j` with `|x_i - x_j| < max(r_i, r_j)`, in the
 /// grid's fixed visiting order.
+///
+/// The lists are held as 16-bit units: a **narrow** list, one whose indices span less than
+/// `2^16` (in a Morton-sorted store nearly every fluid list: all but 0.4 % at 118k), starts
+/// with its smallest index `b` as two units and holds `j - b` per neighbour, one unit each;
+/// a **wide** list holds each `j` as two units, low half first. Pair loops read a narrow
+/// chunk as four units widened and offset in lanes, in half the memory of four `u32` (the
+/// fluid lists were 135 of 342 bytes per particle at 118k).
 #[derive(Clone, Debug, Default)]
 pub struct NeighborLists {
+    /// Per point, the first unit of its list, with [`WIDE`] set for a wide list; then the
+    /// end of the units.
     offsets: Vec<u32>,
-    indices: Vec<u32>,
+    units: Vec<u16>,
+    pairs: usize,
+}
+
+/// The flag of a wide list in [`NeighborLists`]' offsets.
+const WIDE: u32 = 1 << 31;
+
+/// The units of a narrow list's header, its base index.
+const HEADER: usize = 2;
+
+/// The base index of a narrow list for `list`, its smallest index, if it spans less than
+/// `2^16` (an empty list is narrow, without a header).
+#[inline]
+fn narrow_base(list: &[u32]) -> Option<u32> {
+    let (min, max) = (list.iter()).fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j)));
+    if list.is_empty() {
+        Some(0)
+    } else {
+        (max - min <= u32::from(u16::MAX)).then_some(min)
+    }
+}
+
+/// Writes `list` to `units`: narrow from `base` (header first), or wide.
+#[inline]
+fn encode(list: &[u32], base: Option<u32>, units: &mut [u16]) {
+    match base {
+        // An empty list has no units.
+        _ if list.is_empty() => {}
+        Some(base) => {
+            let (header, rest) = units.split_at_mut(HEADER);
+            header.copy_from_slice(&[base as u16, (base >> 16) as u16]);
+            for (u, &j) in rest.iter_mut().zip(list) {
+                *u = (j - base) as u16;
+            }
+        }
+        None => {
+            for (u, &j) in units.chunks_exact_mut(2).zip(list) {
+                u.copy_from_slice(&[j as u16, (j >> 16) as u16]);
+            }
+        }
+    }
+}
+
+/// A list's units, with [`WIDE`] set for a wide one (`units` from the offset, header
+/// included), as its entries and base.
+#[inline(always)]
+fn entries(o: u32, units: &[u16]) -> (&[u16], u32, bool) {
+    if o & WIDE != 0 {
+        (units, 0, true)
+    } else {
+        match units.split_first_chunk::<HEADER>() {
+            Some((&[lo, hi], rest)) => (rest, wide_index(lo, hi), false),
+            None => (units, 0, false),
+        }
+    }
 }
 
 #[inline(always)]
@@ -77,10 +141,18 @@ pub(super) fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
 
 /// The lists of consecutive points, mutable ([`NeighborLists::blocks_mut`]).
 pub(super) struct ListsMut<'a> {
-    /// The lists' offsets into the whole index array, one more than there are points.
+    /// The lists' offsets into the whole unit array, one more than there are points.
     offsets: &'a [u32],
-    /// The indices from `offsets[0]` to the last offset.
-    indices: &'a mut [u32],
+    /// The units from `offsets[0]` to the last offset.
+    units: &'a mut [u16],
+}
+
+/// One list, mutable: its units and its kind ([`NeighborLists`]).
+pub(super) enum ListMut<'a> {
+    /// A narrow list, one unit per neighbour, and the index unit 0 stands for.
+    Narrow(&'a mut [[u16; 1]], u32),
+    /// A wide list, two units per neighbour.
+    Wide(&'a mut [[u16; 2]]),
 }
 
 impl ListsMut<'_> {
@@ -91,9 +163,19 @@ impl ListsMut<'_> {
 
     /// The list of the block's `k`-th point.
     #[inline(always)]
-    pub(super) fn of_mut(&mut self, k: usize) -> &mut [u32] {
-        let base = self.offsets[0];
-        &mut self.indices[(self.offsets[k] - base) as usize..(self.offsets[k + 1] - base) as usize]
+    pub(super) fn of_mut(&mut self, k: usize) -> ListMut<'_> {
+        let first = self.offsets[0] & !WIDE;
+        let (o, end) = (self.offsets[k], self.offsets[k + 1] & !WIDE);
+        let units = &mut self.units[((o & !WIDE) - first) as usize..(end - first) as usize];
+        if o & WIDE != 0 {
+            return ListMut::Wide(units.as_chunks_mut().0);
+        }
+        match units.split_first_chunk_mut::<HEADER>() {
+            Some((&mut [lo, hi], rest)) => {
+                ListMut::Narrow(rest.as_chunks_mut().0, wide_index(lo, hi))
+            }
+            None => ListMut::Narrow(&mut [], 0),
+        }
     }
 }
 
@@ -105,7 +187,7 @@ impl NeighborLists {
     ///
     /// `query_radius(i)` and `target_radius(j)` are search radii, at most the grid's cell edge;
     /// with `exclude_self`, a query never lists its own index (queries and targets are the same
-    /// set).
+    /// set, and the lists narrow where they fit).
     pub fn build(
         grid: &NeighborGrid,
         queries: &[Vec3],
@@ -171,7 +253,7 @@ impl NeighborLists {
                 (counts, idx)
             })
             .collect();
-        Self::assemble(n, blocks)
+        Self::assemble(n, blocks, exclude_self)
     }
 
     /// The lists of [`NeighborLists::build`] for a point set against itself (`exclude_self`)
@@ -300,7 +382,11 @@ impl NeighborLists {
                 counts[0].extend(sf);
                 counts[1].extend(ss);
             }
-            return (Self::assemble(n, fluid), Self::assemble(n, stat), counts);
+            return (
+                Self::assemble(n, fluid, true),
+                Self::assemble(n, stat, false),
+                counts,
+            );
         }
         let parts: Vec<(Block, Block)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
@@ -358,8 +444,8 @@ impl NeighborLists {
         let (fluid, stat): (Vec<Block>, Vec<Block>) = parts.into_iter().unzip();
         // No sure pairs here: the filter tests every pair.
         (
-            Self::assemble(n, fluid),
-            Self::assemble(n, stat),
+            Self::assemble(n, fluid, true),
+            Self::assemble(n, stat, false),
             Default::default(),
         )
     }
@@ -372,68 +458,109 @@ impl NeighborLists {
     /// cell-visiting order took as long as the cell walk of the rebuild; nothing needs it.)
     pub fn transpose(&self, n_targets: usize) -> Self {
         let mut offsets = vec![0u32; n_targets + 1];
-        for &b in &self.indices {
-            offsets[b as usize + 1] += 1;
+        for i in 0..self.len() {
+            for b in self.of(i) {
+                offsets[b as usize + 1] += 1;
+            }
         }
+        let counts = offsets[1..].to_vec();
         for b in 0..n_targets {
             offsets[b + 1] += offsets[b];
         }
-        let mut cursor = offsets.clone();
-        let mut indices = vec![0u32; self.indices.len()];
+        let mut indices = vec![0u32; self.pairs];
         for i in 0..self.len() {
-            for &b in self.of(i) {
-                let c = &mut cursor[b as usize];
+            for b in self.of(i) {
+                let c = &mut offsets[b as usize];
                 indices[*c as usize] = i as u32;
                 *c += 1;
             }
         }
-        Self { offsets, indices }
+        Self::assemble(n_targets, vec![(counts, indices)], false)
     }
 
-    /// Concatenates per-block results in block order (thread-count independent).
-    fn assemble(n: usize, blocks: Vec<Block>) -> Self {
-        let mut lists = Self::default();
-        lists.assemble_from(n, blocks);
-        lists
-    }
-
-    /// [`NeighborLists::assemble`] into the buffers of `self`.
-    pub(super) fn assemble_from(&mut self, n: usize, blocks: Vec<Block>) {
-        self.offsets.clear();
-        self.offsets.reserve(n + 1);
-        self.offsets.push(0u32);
-        let mut o = 0u32;
-        for (counts, _) in &blocks {
-            for &c in counts {
-                o += c;
-                self.offsets.push(o);
+    /// Concatenates per-block results in block order (thread-count independent). Lists of a
+    /// point set against itself (`same_set`) are narrow where they fit; lists against another
+    /// set are wide, so that a pair loop over them never switches kind (a narrow fit there
+    /// is chance: the kinds came out mixed, and the per-list test mispredicted).
+    pub(super) fn assemble(n: usize, blocks: Vec<Block>, same_set: bool) -> Self {
+        // Each list's base (narrow) or none (wide), per block in parallel.
+        let bases: Vec<Vec<Option<u32>>> = blocks
+            .par_iter()
+            .map(|(counts, idx)| {
+                let mut rest = &idx[..];
+                let mut bases = Vec::with_capacity(counts.len());
+                for &c in counts {
+                    let (list, tail) = rest.split_at(c as usize);
+                    rest = tail;
+                    bases.push(narrow_base(list).filter(|_| same_set));
+                }
+                bases
+            })
+            .collect();
+        let size = |c: u32, base: Option<u32>| match base {
+            _ if c == 0 => 0,
+            Some(_) => HEADER + c as usize,
+            None => 2 * c as usize,
+        };
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut o = 0usize;
+        let mut block_units = Vec::with_capacity(blocks.len());
+        for ((counts, _), bases) in blocks.iter().zip(&bases) {
+            let start = o;
+            for (&c, &base) in counts.iter().zip(bases) {
+                offsets.push(o as u32 | if base.is_some() { 0 } else { WIDE });
+                o += size(c, base);
+                assert!(
+                    o < WIDE as usize,
+                    "neighbour lists of more than 2^31 units are not supported"
+                );
             }
+            block_units.push(o - start);
         }
-        self.indices.clear();
-        let o = o as usize;
-        if self.indices.capacity() < o {
-            // A little headroom, not `Vec`'s doubling: the pair count drifts up by a few
-            // pairs from step to step, and doubling would hold twice the lists.
-            self.indices.reserve_exact(o + o / 64);
-        }
-        self.indices.resize(o, 0);
-        let mut rest: &mut [u32] = &mut self.indices;
+        assert_eq!(
+            offsets.len(),
+            n,
+            "blocks of {} lists for {n} points",
+            offsets.len()
+        );
+        offsets.push(o as u32);
+        let mut units = Vec::new();
+        // A little headroom, not `Vec`'s doubling: the pair count drifts up by a few pairs
+        // from step to step, and doubling would hold twice the lists.
+        units.reserve_exact(o + o / 64);
+        units.resize(o, 0);
+        let mut rest: &mut [u16] = &mut units;
         let mut dst = Vec::with_capacity(blocks.len());
-        for (_, idx) in &blocks {
-            let (d, tail) = rest.split_at_mut(idx.len());
+        for &len in &block_units {
+            let (d, tail) = std::mem::take(&mut rest).split_at_mut(len);
             dst.push(d);
             rest = tail;
         }
         dst.into_par_iter()
-            .zip(blocks.par_iter())
-            .for_each(|(d, (_, idx))| d.copy_from_slice(idx));
+            .zip(blocks.par_iter().zip(&bases))
+            .for_each(|(mut d, ((counts, idx), bases))| {
+                let mut rest = &idx[..];
+                for (&c, &base) in counts.iter().zip(bases) {
+                    let (list, tail) = rest.split_at(c as usize);
+                    rest = tail;
+                    let (out, dtail) = std::mem::take(&mut d).split_at_mut(size(c, base));
+                    d = dtail;
+                    encode(list, base, out);
+                }
+            });
+        let pairs = blocks.iter().map(|(_, idx)| idx.len()).sum();
+        Self {
+            offsets,
+            units,
+            pairs,
+        }
     }
 
     /// The lists `lists`, in order (tests).
     #[cfg(test)]
     pub(super) fn from_lists(lists: Vec<Vec<u32>>) -> Self {
         let counts = lists.iter().map(|l| l.len() as u32).collect();
-        Self::assemble(lists.len(), vec![(counts, lists.concat())])
+        Self::assemble(lists.len(), vec![(counts, lists.concat())], true)
     }
 
     /// Number of query points.
@@ -447,35 +574,46 @@ impl NeighborLists {
     }
 
     /// Neighbours of query `i`.
-    #[inline]
-    pub fn of(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> Pairs<'_> {
+        let (o, end) = (self.offsets[i], self.offsets[i + 1] & !WIDE);
+        let (units, base, wide) = entries(o, &self.units[(o & !WIDE) as usize..end as usize]);
+        Pairs::new(units, base, wide)
+    }
+
+    /// The share of the lists that are wide ([`NeighborLists`]), in `[0, 1]`.
+    pub fn wide_share(&self) -> Real {
+        let wide = self.offsets[..self.len()]
+            .iter()
+            .filter(|&&o| o & WIDE != 0)
+            .count();
+        wide as Real / self.len().max(1) as Real
     }
 
     /// The lists of the points `k * block..(k + 1) * block` for every block `k`, each block
-    /// as one mutable view of its indices (blocks can be rewritten in parallel).
+    /// as one mutable view of its units (blocks can be rewritten in parallel).
     pub(super) fn blocks_mut(&mut self, block: usize) -> Vec<ListsMut<'_>> {
         let n = self.len();
         let mut views = Vec::with_capacity(n.div_ceil(block));
-        let mut rest: &mut [u32] = &mut self.indices;
+        let mut rest: &mut [u16] = &mut self.units;
         for first in (0..n).step_by(block.max(1)) {
             let offsets = &self.offsets[first..=(first + block).min(n)];
-            let len = (offsets[offsets.len() - 1] - offsets[0]) as usize;
-            let (indices, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            let len = ((offsets[offsets.len() - 1] & !WIDE) - (offsets[0] & !WIDE)) as usize;
+            let (units, tail) = std::mem::take(&mut rest).split_at_mut(len);
             rest = tail;
-            views.push(ListsMut { offsets, indices });
+            views.push(ListsMut { offsets, units });
         }
         views
     }
 
     /// Total number of stored pairs.
     pub fn pair_count(&self) -> usize {
-        self.indices.len()
+        self.pairs
     }
 
     /// Bytes held by the lists.
     pub fn memory_bytes(&self) -> usize {
-        (self.offsets.capacity() + self.indices.capacity()) * 4
+        self.offsets.capacity() * 4 + self.units.capacity() * 2
     }
 }
 
@@ -531,7 +669,7 @@ mod tests {
         grid.update(&xs);
         let sorted = NeighborLists::build(&grid, &xs, |i| rs[i], &xs, |j| rs[j], true);
         for (k, &i) in order.iter().enumerate() {
-            let mut got: Vec<u32> = sorted.of(k).iter().map(|&j| order[j as usize]).collect();
+            let mut got: Vec<u32> = sorted.of(k).iter().map(|j| order[j as usize]).collect();
             got.sort();
             assert_eq!(got, oracle[i as usize]);
         }
@@ -646,8 +784,8 @@ mod tests {
             assert_eq!(got.len(), want.len());
             for i in 0..got.len() {
                 assert_eq!(
-                    got.of(i),
-                    want.of(i),
+                    got.of(i).to_vec(),
+                    want.of(i).to_vec(),
                     "{what} list {i}, cell {cell}, sorted {sorted}"
                 );
             }
@@ -658,8 +796,8 @@ mod tests {
             let mut want = w0.of(b).to_vec();
             want.sort();
             assert_eq!(
-                w.of(b),
-                &want[..],
+                w.of(b).to_vec(),
+                want,
                 "wall list {b}, cell {cell}, sorted {sorted}"
             );
         }
@@ -732,23 +870,23 @@ mod tests {
         for i in 0..x.len() {
             assert_eq!(
                 sorted(&f.of(i).to_vec(), &same),
-                sorted(f0.of(i), &same),
+                sorted(&f0.of(i).to_vec(), &same),
                 "fluid list {i}"
             );
             assert_eq!(
                 sorted(&b.of(i).to_vec(), &same),
-                sorted(b0.of(i), &same),
+                sorted(&b0.of(i).to_vec(), &same),
                 "static list {i}"
             );
         }
         for (k, &i) in order.iter().enumerate() {
-            let want = sorted(f0.of(i), &same);
+            let want = sorted(&f0.of(i).to_vec(), &same);
             assert_eq!(
                 sorted(&fo.of(k).to_vec(), &back),
                 want,
                 "sure-first fluid list {i}"
             );
-            let want = sorted(b0.of(i), &same);
+            let want = sorted(&b0.of(i).to_vec(), &same);
             assert_eq!(
                 sorted(&bo.of(k).to_vec(), &same),
                 want,

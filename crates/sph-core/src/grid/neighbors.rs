@@ -68,15 +68,15 @@ impl Neighbors {
     pub fn of(&self, i: usize) -> Pairs<'_> {
         let list = self.built.of(i);
         if !self.verlet {
-            return Pairs(list);
+            return list;
         }
         let kept = self.kept.get(i).map_or(0, |&k| k as usize);
-        Pairs(&list[..sure_front(&self.sure, i) + kept])
+        list.prefix(sure_front(&self.sure, i) + kept)
     }
 
     /// The untested front of each list and the candidates behind it (exact lists: all, none).
     #[cfg(test)]
-    pub(super) fn split(&self, i: usize) -> (&[u32], &[u32]) {
+    pub(super) fn split(&self, i: usize) -> (Pairs<'_>, Pairs<'_>) {
         self.built.of(i).split_at(sure_front(&self.sure, i))
     }
 
@@ -162,52 +162,160 @@ pub(super) fn sure_front(sure: &[u16], i: usize) -> usize {
     sure.get(i).map_or(0, |&s| s as usize)
 }
 
-/// The neighbours of one point, one slice of its list ([`Neighbors::of`]).
+/// The neighbours of one point, one slice of its list ([`Neighbors::of`]): the 16-bit units
+/// of a narrow or a wide list ([`NeighborLists`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Pairs<'a>(&'a [u32]);
+pub struct Pairs<'a> {
+    units: &'a [u16],
+    /// Narrow: the index unit 0 stands for (the list's smallest); wide: unused.
+    base: u32,
+    wide: bool,
+}
 
 impl<'a> Pairs<'a> {
+    #[inline(always)]
+    pub(super) fn new(units: &'a [u16], base: u32, wide: bool) -> Self {
+        Self { units, base, wide }
+    }
+
     /// Number of neighbours.
     #[inline]
     pub fn len(&self) -> usize {
-        self.0.len()
+        if self.wide {
+            self.units.len() / 2
+        } else {
+            self.units.len()
+        }
     }
 
     /// `true` without neighbours.
     #[inline]
     pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
+        self.units.is_empty()
+    }
+
+    /// The first `n` neighbours.
+    #[inline(always)]
+    pub(super) fn prefix(self, n: usize) -> Self {
+        let units = &self.units[..if self.wide { 2 * n } else { n }];
+        Self { units, ..self }
+    }
+
+    /// The first `n` neighbours and the rest.
+    #[cfg(test)]
+    pub(super) fn split_at(self, n: usize) -> (Self, Self) {
+        let (a, b) = self.units.split_at(if self.wide { 2 * n } else { n });
+        (Self { units: a, ..self }, Self { units: b, ..self })
     }
 
     /// The neighbours' indices, in order.
     #[inline]
-    pub fn iter(&self) -> std::slice::Iter<'a, u32> {
-        self.0.iter()
+    pub fn iter(&self) -> Iter<'a> {
+        Iter(*self)
     }
 
-    /// The neighbours in chunks of `N` (the last one shorter), for lane-parallel pair loops.
-    #[inline]
+    /// The neighbours in chunks of `N` (the last one shorter), for lane-parallel pair loops;
+    /// [`for_each_chunk!`](crate::for_each_chunk) runs a loop body over them with one test
+    /// of the list's kind per list, not per chunk.
+    #[inline(always)]
     pub fn chunks<const N: usize>(self) -> Chunks<'a, N> {
-        Chunks(self.0)
+        if self.wide {
+            Chunks::Wide(WideChunks(self.units))
+        } else {
+            Chunks::Narrow(NarrowChunks(self.units, self.base))
+        }
     }
 
     /// The neighbours as one vector.
     pub fn to_vec(&self) -> Vec<u32> {
-        self.0.to_vec()
+        self.iter().collect()
     }
 }
 
 impl<'a> IntoIterator for Pairs<'a> {
-    type Item = &'a u32;
-    type IntoIter = std::slice::Iter<'a, u32>;
+    type Item = u32;
+    type IntoIter = Iter<'a>;
     #[inline]
-    fn into_iter(self) -> Self::IntoIter {
+    fn into_iter(self) -> Iter<'a> {
         self.iter()
     }
 }
 
-/// Iterator of [`Pairs::chunks`].
-pub struct Chunks<'a, const N: usize>(&'a [u32]);
+/// Iterator of [`Pairs::iter`]: the indices, in order.
+#[derive(Clone, Debug)]
+pub struct Iter<'a>(Pairs<'a>);
+
+impl Iterator for Iter<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        let p = &mut self.0;
+        if p.wide {
+            let (&[lo, hi], rest) = p.units.split_first_chunk::<2>()?;
+            p.units = rest;
+            Some(wide_index(lo, hi))
+        } else {
+            let (&u, rest) = p.units.split_first()?;
+            p.units = rest;
+            Some(p.base.wrapping_add(u.into()))
+        }
+    }
+
+    #[inline]
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.0.len(), Some(self.0.len()))
+    }
+
+    /// The list's kind tested once, not per index (`for_each`, `sum`, ... run through this;
+    /// a `for` loop tests it per index).
+    #[inline(always)]
+    fn fold<B, F: FnMut(B, u32) -> B>(self, init: B, f: F) -> B {
+        let p = self.0;
+        if p.wide {
+            let wide = p.units.chunks_exact(2);
+            wide.map(|u| wide_index(u[0], u[1])).fold(init, f)
+        } else {
+            let base = p.base;
+            let narrow = p.units.iter();
+            narrow.map(|&u| base.wrapping_add(u.into())).fold(init, f)
+        }
+    }
+}
+
+impl ExactSizeIterator for Iter<'_> {}
+
+/// A wide list's index from its two units, low half first.
+#[inline(always)]
+pub(super) fn wide_index(lo: u16, hi: u16) -> u32 {
+    u32::from(lo) | u32::from(hi) << 16
+}
+
+/// [`Pairs::chunks`] of a narrow or a wide list.
+pub enum Chunks<'a, const N: usize> {
+    /// Of a narrow list.
+    Narrow(NarrowChunks<'a, N>),
+    /// Of a wide list.
+    Wide(WideChunks<'a, N>),
+}
+
+impl<const N: usize> Iterator for Chunks<'_, N> {
+    type Item = Chunk<N>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Chunk<N>> {
+        match self {
+            Chunks::Narrow(c) => c.next(),
+            Chunks::Wide(c) => c.next(),
+        }
+    }
+}
+
+/// The chunks of a narrow list: its units and the index unit 0 stands for.
+pub struct NarrowChunks<'a, const N: usize>(&'a [u16], u32);
+
+/// The chunks of a wide list: its units, two per index.
+pub struct WideChunks<'a, const N: usize>(&'a [u16]);
 
 /// Up to `N` neighbour indices; dereferences to the slice of them.
 #[derive(Clone, Copy, Debug)]
@@ -236,6 +344,76 @@ impl<const N: usize> Chunk<N> {
     pub fn is_full(&self) -> bool {
         self.len == N
     }
+
+    /// The last, shorter chunk: the indices of `units` (fewer than `N`), one at a time (a
+    /// copy of variable length would be a call to `memcpy`, and a call in a pair loop spills
+    /// its vector accumulators).
+    #[inline(always)]
+    fn last(mut it: impl Iterator<Item = u32>) -> Option<Self> {
+        let mut idx = [0u32; N];
+        let mut len = 0;
+        while len < N {
+            let Some(j) = it.next() else { break };
+            idx[len] = j;
+            len += 1;
+        }
+        (len > 0).then_some(Chunk { idx, len })
+    }
+}
+
+impl<const N: usize> Iterator for NarrowChunks<'_, N> {
+    type Item = Chunk<N>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Chunk<N>> {
+        // The common case, a whole chunk: a copy of constant length (inline moves, widened
+        // and offset in lanes).
+        let base = self.1;
+        if let Some((whole, rest)) = self.0.split_first_chunk::<N>() {
+            self.0 = rest;
+            let idx = whole.map(|u| base.wrapping_add(u.into()));
+            return Some(Chunk { idx, len: N });
+        }
+        let units = std::mem::take(&mut self.0);
+        Chunk::last(units.iter().map(|&u| base.wrapping_add(u.into())))
+    }
+}
+
+impl<const N: usize> Iterator for WideChunks<'_, N> {
+    type Item = Chunk<N>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Chunk<N>> {
+        if self.0.len() >= 2 * N {
+            let (whole, rest) = self.0.split_at(2 * N);
+            self.0 = rest;
+            let idx = std::array::from_fn(|l| wide_index(whole[2 * l], whole[2 * l + 1]));
+            return Some(Chunk { idx, len: N });
+        }
+        let units = std::mem::take(&mut self.0);
+        Chunk::last(
+            units
+                .chunks_exact(2)
+                .map(|lohi| wide_index(lohi[0], lohi[1])),
+        )
+    }
+}
+
+/// `for_each_chunk!(pairs.chunks::<N>(), |chunk| { ... })` runs the block for each
+/// [`Chunk`] of a list, the loop compiled once per list kind (narrow, wide) and the kind
+/// tested once per list: [`Chunks`]' own `next` tests it per chunk.
+#[macro_export]
+macro_rules! for_each_chunk {
+    ($chunks:expr, |$chunk:ident| $body:block) => {
+        match $chunks {
+            $crate::grid::Chunks::Narrow(chunks) => {
+                for $chunk in chunks $body
+            }
+            $crate::grid::Chunks::Wide(chunks) => {
+                for $chunk in chunks $body
+            }
+        }
+    };
 }
 
 /// `for_each_lane!(chunk, |l, j| { ... })` runs the block for each neighbour of a
@@ -264,36 +442,6 @@ macro_rules! for_each_lane {
     }};
 }
 
-impl<const N: usize> Iterator for Chunks<'_, N> {
-    type Item = Chunk<N>;
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Chunk<N>> {
-        // The common case, a whole chunk: a copy of constant length (inline moves; a copy of
-        // variable length compiles to a call to `memcpy` per chunk).
-        let mut idx = [0u32; N];
-        if let Some((whole, rest)) = self.0.split_first_chunk::<N>() {
-            self.0 = rest;
-            return Some(Chunk {
-                idx: *whole,
-                len: N,
-            });
-        }
-        // The last, shorter chunk, one index at a time: a copy of variable length would be a
-        // call, and a call in a pair loop spills its vector accumulators.
-        let mut len = 0;
-        while len < N {
-            let Some((&j, rest)) = self.0.split_first() else {
-                break;
-            };
-            idx[len] = j;
-            self.0 = rest;
-            len += 1;
-        }
-        (len > 0).then_some(Chunk { idx, len })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -312,22 +460,81 @@ mod tests {
         let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &[0.1], &[]);
         assert_eq!(fluid.of(0).len(), n - 1);
-        assert!(fluid.of(0).iter().copied().eq(1..n as u32));
+        assert!(fluid.of(0).iter().eq(1..n as u32));
+        assert_eq!(fluid.built().wide_share(), 1.0 / n as Real);
         assert_eq!(fluid.pair_count(), n - 1);
     }
 
+    /// Narrow and wide lists read the same indices, whole and in chunks, the kind tested
+    /// per chunk or per list.
     #[test]
     fn chunks_cover_the_list_in_order() {
-        let all: Vec<u32> = (0..23).collect();
-        for end in 0..=all.len() {
-            let p = Pairs(&all[..end]);
-            let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
-            let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
-            assert_eq!(got, want, "end {end}");
-            for c in p.chunks::<4>() {
-                assert!(c.slots()[c.len()..].iter().all(|&j| j == 0), "padding");
+        // Point 0's list fits a narrow one; point 1's spans 2^17: wide.
+        let narrow: Vec<u32> = (0..23).collect();
+        let wide: Vec<u32> = (0..23).map(|k| if k == 5 { 1 << 17 } else { k }).collect();
+        for end in 0..=narrow.len() {
+            let lists =
+                NeighborLists::from_lists(vec![narrow[..end].to_vec(), wide[..end].to_vec()]);
+            let want_wide = if end > 5 { 0.5 } else { 0.0 };
+            assert_eq!(lists.wide_share(), want_wide, "end {end}");
+            for (i, all) in [&narrow, &wide].into_iter().enumerate() {
+                let p = lists.of(i);
+                assert_eq!(p.len(), end);
+                assert_eq!(p.to_vec(), all[..end], "list {i}, end {end}");
+                let want: Vec<Vec<u32>> = all[..end].chunks(4).map(<[u32]>::to_vec).collect();
+                let got: Vec<Vec<u32>> = p.chunks::<4>().map(|c| c.to_vec()).collect();
+                assert_eq!(got, want, "list {i}, end {end}");
+                let mut per_list = Vec::new();
+                crate::for_each_chunk!(p.chunks::<4>(), |c| {
+                    assert!(c.slots()[c.len()..].iter().all(|&j| j == 0), "padding");
+                    per_list.push(c.to_vec());
+                });
+                assert_eq!(per_list, want, "list {i}, end {end}");
             }
         }
+    }
+
+    /// A wide list filters to the neighbours a narrow one does, in the same order.
+    #[test]
+    fn a_wide_list_filters_as_a_narrow_one() {
+        let n = 70_000;
+        let mut x = vec![Vec3::splat(0.9); n];
+        x[0] = Vec3::ZERO;
+        // Point 0 at the origin, its candidates on the x axis; the far index makes it wide.
+        let far = n as u32 - 1;
+        let candidates = [2, 5, 1, far, 6, 3, 4];
+        for (k, &j) in candidates.iter().enumerate() {
+            x[j as usize] = Vec3::new(0.1 * (k + 1) as Real, 0.0, 0.0);
+        }
+        let filtered = |list: Vec<u32>| {
+            let mut lists = vec![Vec::new(); n];
+            lists[0] = list;
+            let mut fluid = Neighbors::verlet(NeighborLists::from_lists(lists), vec![]);
+            let empty = vec![Vec::new(); n];
+            let mut walls = Neighbors::verlet(NeighborLists::from_lists(empty), vec![]);
+            let domain = Domain::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+            // Two radius classes (a radius per candidate), then one (four at a time).
+            let (two, class) = ([0.45, 0.46], |j: usize| j % 2);
+            Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, class, &two, &[]);
+            let (kind, classes) = (fluid.built().wide_share() > 0.0, fluid.of(0).to_vec());
+            Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &[0.45], &[]);
+            (
+                kind,
+                classes,
+                fluid.of(0).to_vec(),
+                fluid.built().of(0).to_vec(),
+            )
+        };
+        let wide = filtered(candidates.to_vec());
+        let narrow = filtered(candidates.iter().copied().filter(|&j| j != far).collect());
+        assert_eq!(narrow.1, [2, 5, 1]);
+        assert!(wide.0 && !narrow.0);
+        // In range (0.45): the first four candidates; `far` is the fourth.
+        assert_eq!(wide.1, [2, 5, 1, far]);
+        assert_eq!(wide.2, [2, 5, 1, far]);
+        assert_eq!(wide.3, [2, 5, 1, far, 6, 3, 4]);
+        assert_eq!(narrow.2, [2, 5, 1]);
+        assert_eq!(narrow.3, [2, 5, 1, 6, 3, 4]);
     }
 
     /// The filter moves the candidates in range to just behind the sure front, each part in
@@ -349,13 +556,13 @@ mod tests {
         Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &radius, &[]);
         // 2 is sure; 1 and 3 are in range; 5, 6, 4 are not.
         assert_eq!(fluid.of(0).to_vec(), [2, 1, 3]);
-        assert_eq!(fluid.built().of(0), [2, 1, 3, 5, 6, 4]);
+        assert_eq!(fluid.built().of(0).to_vec(), [2, 1, 3, 5, 6, 4]);
         assert_eq!(fluid.pair_count(), 3);
         // 3 moves out of range, 6 and 4 into it.
         (x[3].x, x[6].x, x[4].x) = (0.5, 0.3, 0.2);
         Neighbors::filter_with_static(&mut fluid, &mut walls, &domain, &x, |_| 0, &radius, &[]);
         assert_eq!(fluid.of(0).to_vec(), [2, 1, 6, 4]);
-        assert_eq!(fluid.built().of(0), [2, 1, 6, 4, 3, 5]);
+        assert_eq!(fluid.built().of(0).to_vec(), [2, 1, 6, 4, 3, 5]);
         assert!(walls.of(0).is_empty());
     }
 }

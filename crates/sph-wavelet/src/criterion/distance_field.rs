@@ -52,7 +52,7 @@ pub fn distance_field(
         // any thread count. (Marked one by one on one thread, the pass took 1.27 x as long at
         // 120k particles on two threads.)
         frontier.par_iter().for_each(|&j| {
-            for &k in nb.lists.of(j) {
+            for k in nb.lists.of(j) {
                 let k = k as usize;
                 if !surface[k] {
                     mark[k].store(true, Ordering::Relaxed);
@@ -68,7 +68,7 @@ pub fn distance_field(
             .par_iter()
             .map(|&i| {
                 let mut best = prev[i];
-                for &j in nb.lists.of(i) {
+                for j in nb.lists.of(i) {
                     let j = j as usize;
                     if changed[j] {
                         let r = nb.domain.separation(nb.x[i], nb.x[j]).length();

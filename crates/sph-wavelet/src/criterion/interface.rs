@@ -57,7 +57,7 @@ impl ParticleMap for InterfaceMap<'_> {
         let (xi, mi) = (nb.x[i], material[i]);
         let zero = s.splat(0.0);
         let (mut psi_sum, mut other) = (zero, zero);
-        for chunk in nb.lists.of(i).chunks::<LANES>() {
+        sph_core::for_each_chunk!(nb.lists.of(i).chunks::<LANES>(), |chunk| {
             let psi = psi_lanes(s, nb, xi, &chunk, self.inv_s2);
             let mut c = [0.0; LANES];
             sph_core::for_each_lane!(chunk, |l, j| {
@@ -65,7 +65,7 @@ impl ParticleMap for InterfaceMap<'_> {
             });
             psi_sum = psi_sum + psi;
             other = other + S::V::lt_select(s.splat(0.5), s.load(c), psi, zero);
-        }
+        });
         // The self term: psi(0) = 1, and the indicator of `i` against itself is 0. psi > 0
         // inside the scale, so psi_sum >= 1 and 0 <= chi < 1.
         other.total() / (1.0 + psi_sum.total())

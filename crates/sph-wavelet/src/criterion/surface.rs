@@ -142,7 +142,7 @@ impl<V: Lanes4> Moments<V> {
         x: &[Vec3],
         vol: &[Real],
     ) {
-        for chunk in ids.chunks::<LANES>() {
+        sph_core::for_each_chunk!(ids.chunks::<LANES>(), |chunk| {
             let mut v = [0.0; LANES];
             sph_core::for_each_lane!(chunk, |l, j| {
                 v[l] = vol[j];
@@ -163,7 +163,7 @@ impl<V: Lanes4> Moments<V> {
                 self.first[1] + dy * w,
                 self.first[2] + dz * w,
             ];
-        }
+        });
     }
 }
 
@@ -172,13 +172,13 @@ fn implicit(nb: &Neighborhood<'_>, out: &mut [bool]) {
     out.par_iter_mut().enumerate().for_each(|(i, s)| {
         let (xi, h) = (nb.x[i], nb.h(i));
         let covered = |y: Vec3| {
-            nb.lists.of(i).iter().any(|&j| {
+            nb.lists.of(i).iter().any(|j| {
                 let hj = nb.h(j as usize);
                 nb.domain.separation(y, nb.x[j as usize]).length_squared() < hj * hj
             }) || nb.boundary.is_some_and(|(b, bl)| {
                 bl.of(i)
                     .iter()
-                    .any(|&k| nb.domain.separation(y, b.x[k as usize]).length_squared() < h * h)
+                    .any(|k| nb.domain.separation(y, b.x[k as usize]).length_squared() < h * h)
             })
         };
         // Eq 12: phi(x_i + h d) >= 0 for some d means i's ball reaches the surface.

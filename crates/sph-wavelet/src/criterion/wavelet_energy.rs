@@ -152,7 +152,7 @@ impl ParticleMap for EnergyMap<'_> {
         let origin = if self.relative { vi } else { Vec3::ZERO };
         let zero = s.splat(0.0);
         let (mut psi_sum, mut acc) = (zero, [zero; 3]);
-        for chunk in nb.lists.of(i).chunks::<LANES>() {
+        sph_core::for_each_chunk!(nb.lists.of(i).chunks::<LANES>(), |chunk| {
             let psi = psi_lanes(s, nb, xi, &chunk, inv_s2);
             // `u_j - origin` as `0 - (origin - u_j)`, the same value (a zero may change
             // sign, which leaves the sums' bits as they are: they never hold -0).
@@ -161,7 +161,7 @@ impl ParticleMap for EnergyMap<'_> {
             for k in 0..3 {
                 acc[k] = acc[k] + u[k] * psi;
             }
-        }
+        });
         let acc = Vec3::new(acc[0].total(), acc[1].total(), acc[2].total());
         // The self term: psi(0) = 1 times u_i - origin.
         let u_hat = (vi - origin + acc) / (scale.sqrt() * (1.0 + psi_sum.total()));

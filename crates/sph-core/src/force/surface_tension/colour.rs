@@ -154,7 +154,7 @@ pub(crate) fn for_each_pair<K: ColourKernel>(
 ) {
     let ki = &k[layer[i].index()];
     let xi = x[i];
-    for &j in nb.of(i) {
+    for j in nb.of(i) {
         let j = j as usize;
         let kj = &k[layer[j].index()];
         let xij = domain.separation(xi, x[j]);
@@ -311,7 +311,7 @@ fn colour_field<K: ColourKernel>(
                 s.n += t.grad * vj;
                 s.lap += vj * t.lap;
             });
-            for &b in bnb.of(i) {
+            for b in bnb.of(i) {
                 let b = b as usize;
                 let xib = domain.separation(x[i], boundary.x[b]);
                 let r = xib.length();
