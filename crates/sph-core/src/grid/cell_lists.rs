@@ -602,29 +602,54 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
                 Limit::OfClass(&r2[ci * nc..(ci + 1) * nc])
             };
             let front = sure_front(self.sure[0], i);
-            *kf = match fluid.of_mut(k) {
-                ListMut::Narrow(l, base) => {
-                    let tail = (&mut l[front..], base);
-                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, x, fluid_limit)
-                }
-                ListMut::Wide(l) => {
-                    let tail = (&mut l[front..], 0);
-                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, x, fluid_limit)
-                }
-            } as u32;
+            let list = fluid.of_mut(k);
+            *kf = self.partition::<S, PERIODIC>(s, list, front, &mut scratch, xi, x, fluid_limit);
             let (front, limit) = (sure_front(self.sure[1], i), Limit::One(ri * ri));
-            let p = self.static_x;
-            *kw = match walls.of_mut(k) {
-                ListMut::Narrow(l, base) => {
-                    let tail = (&mut l[front..], base);
-                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, p, limit)
-                }
-                ListMut::Wide(l) => {
-                    let tail = (&mut l[front..], 0);
-                    self.partition::<S, _, PERIODIC>(s, tail, &mut scratch, xi, p, limit)
-                }
-            } as u32;
+            let list = walls.of_mut(k);
+            *kw = self.partition::<S, PERIODIC>(
+                s,
+                list,
+                front,
+                &mut scratch,
+                xi,
+                self.static_x,
+                limit,
+            );
         }
+    }
+
+    /// Partitions one list behind its first `front` entries ([`Filter::partition_entries`]),
+    /// and returns the number kept.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn partition<S: Simd, const PERIODIC: bool>(
+        &self,
+        s: S,
+        list: ListMut<'_>,
+        front: usize,
+        scratch: &mut Scratch,
+        xi: Vec3,
+        p: &[Vec3],
+        limit: Limit<'_>,
+    ) -> u32 {
+        (match list {
+            ListMut::Narrow(l, base) => self.partition_entries::<S, _, PERIODIC>(
+                s,
+                (&mut l[front..], base),
+                scratch,
+                xi,
+                p,
+                limit,
+            ),
+            ListMut::Wide(l) => self.partition_entries::<S, _, PERIODIC>(
+                s,
+                (&mut l[front..], 0),
+                scratch,
+                xi,
+                p,
+                limit,
+            ),
+        }) as u32
     }
 
     #[inline(always)]
@@ -637,7 +662,7 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
     /// One radius on an open domain: the distances four at a time ([`partition_within`]).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn partition<S: Simd, E: Entry, const PERIODIC: bool>(
+    fn partition_entries<S: Simd, E: Entry, const PERIODIC: bool>(
         &self,
         s: S,
         (list, base): (&mut [E], u32),
