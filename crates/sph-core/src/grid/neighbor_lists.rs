@@ -69,8 +69,8 @@ fn encode(list: &[u32], base: Option<u32>, units: &mut [u16]) {
     }
 }
 
-/// A list's units, with [`WIDE`] set for a wide one (`units` from the offset, header
-/// included), as its entries and base.
+/// A list's entries, base and kind (wide), from its units `units` (a narrow list's header
+/// included) and its offset `o` (which holds the [`WIDE`] flag).
 #[inline(always)]
 fn entries(o: u32, units: &[u16]) -> (&[u16], u32, bool) {
     if o & WIDE != 0 {
