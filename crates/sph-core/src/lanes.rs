@@ -62,20 +62,20 @@ pub fn separations<S: Simd, const PERIODIC: bool>(
     lane_by_lane(s, chunk, |j| domain.separation(xi, x[j]))
 }
 
-/// [`separations`] `o - x[j]` in domain `d` over chunk `c`, for a pair loop not specialised on
-/// periodicity: the test is made per chunk (a branch the CPU predicts), the lanes are the same.
+/// [`separations`] for a pair loop not specialised on periodicity: the test is made per chunk
+/// (a branch the CPU predicts), the lanes are the same.
 #[inline(always)]
 pub fn separations_in<S: Simd>(
     s: S,
-    d: &Domain,
-    o: Vec3,
+    domain: &Domain,
+    xi: Vec3,
     x: &[Vec3],
-    c: &Chunk<LANES>,
+    chunk: &Chunk<LANES>,
 ) -> [S::V; 3] {
-    if d.is_periodic() {
-        separations::<S, true>(s, d, o, x, c)
+    if domain.is_periodic() {
+        separations::<S, true>(s, domain, xi, x, chunk)
     } else {
-        separations::<S, false>(s, d, o, x, c)
+        separations::<S, false>(s, domain, xi, x, chunk)
     }
 }
 

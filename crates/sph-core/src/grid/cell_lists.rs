@@ -14,7 +14,7 @@
 use super::NeighborGrid;
 use super::NeighborLists;
 use super::neighbor_lists::{Block, ListMut, ListsMut};
-use super::neighbors::{sure_front, wide_index};
+use super::neighbors::{Entry, sure_front};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use crate::simd::{Lanes4, Simd, Vectorised, vectorised};
@@ -662,7 +662,7 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
     /// One radius on an open domain: the distances four at a time ([`partition_within`]).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn partition_entries<S: Simd, E: Entry, const PERIODIC: bool>(
+    fn partition_entries<S: Simd, E: InScratch, const PERIODIC: bool>(
         &self,
         s: S,
         (list, base): (&mut [E], u32),
@@ -691,30 +691,18 @@ enum Limit<'a> {
     OfClass(&'a [Real]),
 }
 
-/// One entry of a list ([`super::NeighborLists`]): a narrow list's one unit, a wide list's
-/// two.
-trait Entry: Copy + Default {
-    /// The index the entry stands for, `base` the index of a narrow list's unit 0.
-    fn index(self, base: u32) -> u32;
-    /// This entry kind's part of the scratch.
+/// An [`Entry`] kind's part of the [`Scratch`].
+trait InScratch: Entry {
     fn scratch(s: &mut Scratch) -> &mut Vec<Self>;
 }
 
-impl Entry for [u16; 1] {
-    #[inline(always)]
-    fn index(self, base: u32) -> u32 {
-        base.wrapping_add(self[0].into())
-    }
+impl InScratch for [u16; 1] {
     fn scratch(s: &mut Scratch) -> &mut Vec<Self> {
         &mut s.narrow
     }
 }
 
-impl Entry for [u16; 2] {
-    #[inline(always)]
-    fn index(self, _: u32) -> u32 {
-        wide_index(self[0], self[1])
-    }
+impl InScratch for [u16; 2] {
     fn scratch(s: &mut Scratch) -> &mut Vec<Self> {
         &mut s.wide
     }

@@ -17,7 +17,7 @@ mod neighbors;
 
 pub use displacement::{BuildPositions, RelativeDisplacement};
 pub use neighbor_lists::NeighborLists;
-pub use neighbors::{Chunk, Chunks, Neighbors, Pairs};
+pub use neighbors::{Chunk, Chunks, Entry, EntryChunks, Neighbors, Pairs};
 
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};

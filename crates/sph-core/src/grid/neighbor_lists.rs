@@ -7,6 +7,7 @@ use super::{Neighbors, Pairs};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Queries per parallel block when building lists; the assembly is in block order, so the
 /// result does not depend on the thread count.
@@ -69,17 +70,22 @@ fn encode(list: &[u32], base: Option<u32>, units: &mut [u16]) {
     }
 }
 
-/// A list's entries, base and kind (wide), from its units `units` (a narrow list's header
-/// included) and its offset `o` (which holds the [`WIDE`] flag).
+/// Where the list with offset `o` (which holds the [`WIDE`] flag) and end `end` keeps its
+/// entries in `units` (which start at offset `first`), the base of a narrow list, and
+/// whether it is wide.
 #[inline(always)]
-fn entries(o: u32, units: &[u16]) -> (&[u16], u32, bool) {
+fn layout(units: &[u16], first: u32, o: u32, end: u32) -> (Range<usize>, u32, bool) {
+    let (start, end) = (
+        ((o & !WIDE) - first) as usize,
+        ((end & !WIDE) - first) as usize,
+    );
     if o & WIDE != 0 {
-        (units, 0, true)
+        (start..end, 0, true)
+    } else if end - start < HEADER {
+        (start..end, 0, false)
     } else {
-        match units.split_first_chunk::<HEADER>() {
-            Some((&[lo, hi], rest)) => (rest, wide_index(lo, hi), false),
-            None => (units, 0, false),
-        }
+        let base = wide_index(units[start], units[start + 1]);
+        (start + HEADER..end, base, false)
     }
 }
 
@@ -164,17 +170,13 @@ impl ListsMut<'_> {
     /// The list of the block's `k`-th point.
     #[inline(always)]
     pub(super) fn of_mut(&mut self, k: usize) -> ListMut<'_> {
-        let first = self.offsets[0] & !WIDE;
-        let (o, end) = (self.offsets[k], self.offsets[k + 1] & !WIDE);
-        let units = &mut self.units[((o & !WIDE) - first) as usize..(end - first) as usize];
-        if o & WIDE != 0 {
-            return ListMut::Wide(units.as_chunks_mut().0);
-        }
-        match units.split_first_chunk_mut::<HEADER>() {
-            Some((&mut [lo, hi], rest)) => {
-                ListMut::Narrow(rest.as_chunks_mut().0, wide_index(lo, hi))
-            }
-            None => ListMut::Narrow(&mut [], 0),
+        let (o, end) = (self.offsets[k], self.offsets[k + 1]);
+        let (range, base, wide) = layout(self.units, self.offsets[0] & !WIDE, o, end);
+        let entries = &mut self.units[range];
+        if wide {
+            ListMut::Wide(entries.as_chunks_mut().0)
+        } else {
+            ListMut::Narrow(entries.as_chunks_mut().0, base)
         }
     }
 }
@@ -459,9 +461,7 @@ impl NeighborLists {
     pub fn transpose(&self, n_targets: usize) -> Self {
         let mut offsets = vec![0u32; n_targets + 1];
         for i in 0..self.len() {
-            for b in self.of(i) {
-                offsets[b as usize + 1] += 1;
-            }
+            self.of(i).iter().for_each(|b| offsets[b as usize + 1] += 1);
         }
         let counts = offsets[1..].to_vec();
         for b in 0..n_targets {
@@ -469,11 +469,11 @@ impl NeighborLists {
         }
         let mut indices = vec![0u32; self.pairs];
         for i in 0..self.len() {
-            for b in self.of(i) {
+            self.of(i).iter().for_each(|b| {
                 let c = &mut offsets[b as usize];
                 indices[*c as usize] = i as u32;
                 *c += 1;
-            }
+            });
         }
         Self::assemble(n_targets, vec![(counts, indices)], false)
     }
@@ -576,9 +576,9 @@ impl NeighborLists {
     /// Neighbours of query `i`.
     #[inline(always)]
     pub fn of(&self, i: usize) -> Pairs<'_> {
-        let (o, end) = (self.offsets[i], self.offsets[i + 1] & !WIDE);
-        let (units, base, wide) = entries(o, &self.units[(o & !WIDE) as usize..end as usize]);
-        Pairs::new(units, base, wide)
+        let (o, end) = (self.offsets[i], self.offsets[i + 1]);
+        let (range, base, wide) = layout(&self.units, 0, o, end);
+        Pairs::new(&self.units[range], base, wide)
     }
 
     /// The share of the lists that are wide ([`NeighborLists`]), in `[0, 1]`.

@@ -178,6 +178,12 @@ impl<'a> Pairs<'a> {
         Self { units, base, wide }
     }
 
+    /// The units of `n` entries of this list's kind.
+    #[inline(always)]
+    fn units(&self, n: usize) -> usize {
+        if self.wide { 2 * n } else { n }
+    }
+
     /// Number of neighbours.
     #[inline]
     pub fn len(&self) -> usize {
@@ -197,14 +203,14 @@ impl<'a> Pairs<'a> {
     /// The first `n` neighbours.
     #[inline(always)]
     pub(super) fn prefix(self, n: usize) -> Self {
-        let units = &self.units[..if self.wide { 2 * n } else { n }];
+        let units = &self.units[..self.units(n)];
         Self { units, ..self }
     }
 
     /// The first `n` neighbours and the rest.
     #[cfg(test)]
     pub(super) fn split_at(self, n: usize) -> (Self, Self) {
-        let (a, b) = self.units.split_at(if self.wide { 2 * n } else { n });
+        let (a, b) = self.units.split_at(self.units(n));
         (Self { units: a, ..self }, Self { units: b, ..self })
     }
 
@@ -220,9 +226,9 @@ impl<'a> Pairs<'a> {
     #[inline(always)]
     pub fn chunks<const N: usize>(self) -> Chunks<'a, N> {
         if self.wide {
-            Chunks::Wide(WideChunks(self.units))
+            Chunks::Wide(EntryChunks(self.units.as_chunks().0, 0))
         } else {
-            Chunks::Narrow(NarrowChunks(self.units, self.base))
+            Chunks::Narrow(EntryChunks(self.units.as_chunks().0, self.base))
         }
     }
 
@@ -251,15 +257,14 @@ impl Iterator for Iter<'_> {
     #[inline]
     fn next(&mut self) -> Option<u32> {
         let p = &mut self.0;
-        if p.wide {
-            let (&[lo, hi], rest) = p.units.split_first_chunk::<2>()?;
-            p.units = rest;
-            Some(wide_index(lo, hi))
+        let n = p.units(1);
+        let (entry, rest) = (p.units.get(..n)?, &p.units[n..]);
+        p.units = rest;
+        Some(if p.wide {
+            wide_index(entry[0], entry[1])
         } else {
-            let (&u, rest) = p.units.split_first()?;
-            p.units = rest;
-            Some(p.base.wrapping_add(u.into()))
-        }
+            [entry[0]].index(p.base)
+        })
     }
 
     #[inline]
@@ -271,14 +276,14 @@ impl Iterator for Iter<'_> {
     /// a `for` loop tests it per index).
     #[inline(always)]
     fn fold<B, F: FnMut(B, u32) -> B>(self, init: B, f: F) -> B {
+        fn indices<E: Entry>(entries: &[E], base: u32) -> impl Iterator<Item = u32> + '_ {
+            entries.iter().map(move |&e| e.index(base))
+        }
         let p = self.0;
         if p.wide {
-            let wide = p.units.chunks_exact(2);
-            wide.map(|u| wide_index(u[0], u[1])).fold(init, f)
+            indices::<[u16; 2]>(p.units.as_chunks().0, 0).fold(init, f)
         } else {
-            let base = p.base;
-            let narrow = p.units.iter();
-            narrow.map(|&u| base.wrapping_add(u.into())).fold(init, f)
+            indices::<[u16; 1]>(p.units.as_chunks().0, p.base).fold(init, f)
         }
     }
 }
@@ -291,12 +296,32 @@ pub(super) fn wide_index(lo: u16, hi: u16) -> u32 {
     u32::from(lo) | u32::from(hi) << 16
 }
 
+/// One entry of a list ([`NeighborLists`]): a narrow list's one unit, a wide list's two.
+pub trait Entry: Copy + Default {
+    /// The index the entry stands for, `base` the index of a narrow list's unit 0.
+    fn index(self, base: u32) -> u32;
+}
+
+impl Entry for [u16; 1] {
+    #[inline(always)]
+    fn index(self, base: u32) -> u32 {
+        base.wrapping_add(self[0].into())
+    }
+}
+
+impl Entry for [u16; 2] {
+    #[inline(always)]
+    fn index(self, _: u32) -> u32 {
+        wide_index(self[0], self[1])
+    }
+}
+
 /// [`Pairs::chunks`] of a narrow or a wide list.
 pub enum Chunks<'a, const N: usize> {
     /// Of a narrow list.
-    Narrow(NarrowChunks<'a, N>),
+    Narrow(EntryChunks<'a, [u16; 1], N>),
     /// Of a wide list.
-    Wide(WideChunks<'a, N>),
+    Wide(EntryChunks<'a, [u16; 2], N>),
 }
 
 impl<const N: usize> Iterator for Chunks<'_, N> {
@@ -311,11 +336,9 @@ impl<const N: usize> Iterator for Chunks<'_, N> {
     }
 }
 
-/// The chunks of a narrow list: its units and the index unit 0 stands for.
-pub struct NarrowChunks<'a, const N: usize>(&'a [u16], u32);
-
-/// The chunks of a wide list: its units, two per index.
-pub struct WideChunks<'a, const N: usize>(&'a [u16]);
+/// The chunks of one list: its entries ([`Entry`]) and the index a narrow list's unit 0
+/// stands for.
+pub struct EntryChunks<'a, E, const N: usize>(&'a [E], u32);
 
 /// Up to `N` neighbour indices; dereferences to the slice of them.
 #[derive(Clone, Copy, Debug)]
@@ -344,58 +367,34 @@ impl<const N: usize> Chunk<N> {
     pub fn is_full(&self) -> bool {
         self.len == N
     }
+}
 
-    /// The last, shorter chunk: the indices of `units` (fewer than `N`), one at a time (a
-    /// copy of variable length would be a call to `memcpy`, and a call in a pair loop spills
-    /// its vector accumulators).
+impl<E: Entry, const N: usize> Iterator for EntryChunks<'_, E, N> {
+    type Item = Chunk<N>;
+
     #[inline(always)]
-    fn last(mut it: impl Iterator<Item = u32>) -> Option<Self> {
+    fn next(&mut self) -> Option<Chunk<N>> {
+        let base = self.1;
+        // The common case, a whole chunk: a copy of constant length (inline moves, decoded
+        // in lanes).
+        if let Some((whole, rest)) = self.0.split_first_chunk::<N>() {
+            self.0 = rest;
+            let idx = whole.map(|e| e.index(base));
+            return Some(Chunk { idx, len: N });
+        }
+        // The last, shorter chunk, one index at a time: a copy of variable length would be a
+        // call to `memcpy`, and a call in a pair loop spills its vector accumulators.
         let mut idx = [0u32; N];
         let mut len = 0;
         while len < N {
-            let Some(j) = it.next() else { break };
-            idx[len] = j;
+            let Some((&e, rest)) = self.0.split_first() else {
+                break;
+            };
+            idx[len] = e.index(base);
+            self.0 = rest;
             len += 1;
         }
         (len > 0).then_some(Chunk { idx, len })
-    }
-}
-
-impl<const N: usize> Iterator for NarrowChunks<'_, N> {
-    type Item = Chunk<N>;
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Chunk<N>> {
-        // The common case, a whole chunk: a copy of constant length (inline moves, widened
-        // and offset in lanes).
-        let base = self.1;
-        if let Some((whole, rest)) = self.0.split_first_chunk::<N>() {
-            self.0 = rest;
-            let idx = whole.map(|u| base.wrapping_add(u.into()));
-            return Some(Chunk { idx, len: N });
-        }
-        let units = std::mem::take(&mut self.0);
-        Chunk::last(units.iter().map(|&u| base.wrapping_add(u.into())))
-    }
-}
-
-impl<const N: usize> Iterator for WideChunks<'_, N> {
-    type Item = Chunk<N>;
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Chunk<N>> {
-        if self.0.len() >= 2 * N {
-            let (whole, rest) = self.0.split_at(2 * N);
-            self.0 = rest;
-            let idx = std::array::from_fn(|l| wide_index(whole[2 * l], whole[2 * l + 1]));
-            return Some(Chunk { idx, len: N });
-        }
-        let units = std::mem::take(&mut self.0);
-        Chunk::last(
-            units
-                .chunks_exact(2)
-                .map(|lohi| wide_index(lohi[0], lohi[1])),
-        )
     }
 }
 
