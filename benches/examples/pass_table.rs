@@ -1,10 +1,11 @@
 //! Per-pass timing table of the dam break: `cargo run --release -p sph-benches --example
-//! pass_table -- [across] [steps] [warmup]` (threads from `RAYON_NUM_THREADS`).
+//! pass_table -- [across] [steps] [warmup]` (threads from `RAYON_NUM_THREADS`; `LAYERS=2`:
+//! the top of the column in Small particles, `sph_benches::dam_break_two_layers`).
 //!
 //! Prints the per-pass table of `Simulation::timings`, ms per step, particle-steps per second,
 //! bytes per particle and a digest of the final state (equal digests: bitwise equal runs).
 
-use sph_benches::{dam_break, state_digest};
+use sph_benches::{dam_break, dam_break_two_layers, state_digest};
 use std::time::Instant;
 
 fn main() {
@@ -15,7 +16,10 @@ fn main() {
     let across = args.first().copied().unwrap_or(sph_benches::ACROSS_12K);
     let steps = args.get(1).copied().unwrap_or(50);
     let warmup = args.get(2).copied().unwrap_or(5);
-    let mut sim = dam_break(across);
+    let mut sim = match std::env::var("LAYERS").as_deref() {
+        Ok("2") => dam_break_two_layers(across),
+        _ => dam_break(across),
+    };
     // SKIN: Verlet skin as a fraction of the support (unset: the default; 0: lists every step).
     if let Ok(s) = std::env::var("SKIN") {
         sim.set_neighbor_skin(s.parse().expect("SKIN"))

@@ -48,21 +48,39 @@ pub fn dam_break(across: usize) -> Simulation {
 
 /// The dam break scene built from `params` (from [`dam_break_params`], possibly edited).
 pub fn dam_break_with(params: SimParams) -> Simulation {
-    SimulationBuilder::new(params)
-        .fluid_block(FluidBlock {
-            min: Vec3::ZERO,
-            max: Vec3::new(WIDTH, WIDTH, 0.6),
-            layer: Layer::Large,
-            velocity: Vec3::ZERO,
-            material: 0,
-        })
-        .solid(Solid::Tank {
-            min: Vec3::ZERO,
-            max: Vec3::new(1.6, WIDTH, 0.8),
-            open_top: true,
-        })
-        .build()
-        .expect("the dam break builds")
+    dam_break_layers(params, 0.0)
+}
+
+/// The dam break with its top two Large spacings in Small particles (half the spacing, an
+/// eighth of the mass), as the distance criterion refines a column at rest: both layers'
+/// kernels in every pair loop (the passes' general form).
+pub fn dam_break_two_layers(across: usize) -> Simulation {
+    let params = dam_break_params(across);
+    let band = 2.0 * params.spacing;
+    dam_break_layers(params, band)
+}
+
+/// The dam break whose top `small_band` metres of the column are Small particles.
+fn dam_break_layers(params: SimParams, small_band: Real) -> Simulation {
+    let block = |min_z: Real, max_z: Real, layer| FluidBlock {
+        min: Vec3::new(0.0, 0.0, min_z),
+        max: Vec3::new(WIDTH, WIDTH, max_z),
+        layer,
+        velocity: Vec3::ZERO,
+        material: 0,
+    };
+    let top = 0.6 - small_band;
+    let mut b = SimulationBuilder::new(params).fluid_block(block(0.0, top, Layer::Large));
+    if small_band > 0.0 {
+        b = b.fluid_block(block(top, 0.6, Layer::Small));
+    }
+    b.solid(Solid::Tank {
+        min: Vec3::ZERO,
+        max: Vec3::new(1.6, WIDTH, 0.8),
+        open_top: true,
+    })
+    .build()
+    .expect("the dam break builds")
 }
 
 /// FNV-1a over the bits of positions, velocities, densities and pressures, in store order,

@@ -26,7 +26,7 @@
 
 use crate::boundary::Boundary;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass};
+use crate::kernel::{Kernel, pair_pass, two_scale_mean};
 use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::MaterialTable;
@@ -124,7 +124,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let (x, n) = (&p.x, p.x.len());
         let (v, mass, rho) = (&p.v[..n], &p.mass[..n], &p.density[..n]);
         let (layer, material) = (&p.layer[..n], &p.material[..n]);
-        let ki = &k[layer[i].index()];
+        let own = layer[i].index();
+        let ki = &k[own];
         let rho0 = a.table.rest_density[a.table.index(material, i)];
         // rho^H_ji = rho0 g . x_ji / c0^2 = -(rho0 / c0^2) g . x_ij.
         let hydro = a.gravity * (-rho0 / (c0 * c0));
@@ -137,7 +138,7 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         // finite (`r >= 1e-9 h`, far below any real separation); so does a padding lane
         // (x_ij = 0, m_j = 0, rho_j = 1).
         let tiny = s.splat(1e-9 * hi);
-        let (one, half) = (s.splat(1.0), s.splat(0.5));
+        let one = s.splat(1.0);
         let (mut div, mut diff) = (s.splat(0.0), s.splat(0.0));
         crate::for_each_chunk!(a.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
@@ -161,17 +162,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             });
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();
-            let dwi = ki.dw_dr_lanes(s, r);
             let dw = if SINGLE {
-                dwi
+                ki.dw_dr_lanes(s, r)
             } else {
-                let dwj = S::V::lt_select(
-                    half,
-                    s.load(small),
-                    k[1].dw_dr_lanes(s, r),
-                    k[0].dw_dr_lanes(s, r),
-                );
-                half * (dwi + dwj)
+                let dw = [k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r)];
+                two_scale_mean(s, dw, own, s.load(small))
             };
             // gradW_ij = x_ij dW/r; x_ji . gradW_ij = -r dW. Both terms over the one
             // reciprocal `1 / (r (r^2 + eps) rho_j)` (divisions bound the pair loop):

@@ -6,7 +6,7 @@
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass};
+use crate::kernel::{Kernel, pair_pass, two_scale_mean};
 use crate::lanes::{LANES, live_or, separations};
 use crate::math::Real;
 use crate::math::Vec3;
@@ -98,7 +98,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let (k, x, domain) = (self.k, self.x, self.domain);
         // Every column cut to the positions' length: one bounds check per neighbour.
         let (layer, mass) = (&self.layer[..x.len()], &self.s.weight[..x.len()]);
-        let ki = &k[layer[i].index()];
+        let own = layer[i].index();
+        let ki = &k[own];
         let xi = x[i];
         // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
         // (or volume), so it adds exactly 0.
@@ -120,16 +121,13 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
                 s.load(mj)
             };
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
-            let wi = ki.w_lanes(s, r);
             // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`, and
             // `(1 / 2) (w + w)` is `w` exactly (scaling by 2 is exact).
             let w = if SINGLE {
-                wi
+                ki.w_lanes(s, r)
             } else {
-                let half = s.splat(0.5);
-                let wj =
-                    S::V::lt_select(half, s.load(small), k[1].w_lanes(s, r), k[0].w_lanes(s, r));
-                half * (wi + wj)
+                let w = [k[0].w_lanes(s, r), k[1].w_lanes(s, r)];
+                two_scale_mean(s, w, own, s.load(small))
             };
             sum = sum + mj * w;
         });

@@ -12,7 +12,7 @@ mod viscosity;
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass};
+use crate::kernel::{Kernel, pair_pass, two_scale_mean};
 use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
@@ -156,7 +156,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         let (v, mass, rho, q) = (&self.v[..n], &self.mass[..n], &self.rho[..n], &self.q[..n]);
         let layer = &self.layer[..n];
         let (alpha, c0, mu, paper) = (self.alpha, self.c0, self.mu, self.paper);
-        let ki = &k[layer[i].index()];
+        let own = layer[i].index();
+        let ki = &k[own];
         let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
         let pi = q[i];
         // Multi-fluid: `1/m_i` of `-(1/m_i) (p_i V_i^2 + p_j V_j^2) gradW`, and the particle's
@@ -196,16 +197,16 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let half = s.splat(0.5);
             let d2 = dz.mul_add(dz, dy.mul_add(dy, dx * dx));
             let r = d2.sqrt();
-            let dwi = ki.dw_dr_lanes(s, r);
-            // Both layers' kernels, then the neighbour's: a select, not a branch.
+            // Both layers' kernels, the particle's and the neighbour's of them: a select, not a
+            // branch.
             let small = s.load(small);
-            let pick = |a: S::V, b: S::V| S::V::lt_select(half, small, b, a);
             let (dw, hj) = if SINGLE {
-                (dwi, s.splat(hi))
+                (ki.dw_dr_lanes(s, r), s.splat(hi))
             } else {
-                let (d0, d1) = (k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r));
+                let dw = [k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r)];
                 let (h0, h1) = (s.splat(k[0].support()), s.splat(k[1].support()));
-                (half * (dwi + pick(d0, d1)), pick(h0, h1))
+                let hj = S::V::lt_select(half, small, h1, h0);
+                (two_scale_mean(s, dw, own, small), hj)
             };
             // One mass: `m_j = m_i`; a padding lane (zero separation) is masked out below
             // whatever its mass.
@@ -247,11 +248,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 } else {
                     mjv / rhojv
                 };
-                let li = ki.lap_lanes(s, r);
                 let lap = if SINGLE {
-                    li
+                    ki.lap_lanes(s, r)
                 } else {
-                    half * (li + pick(k[0].lap_lanes(s, r), k[1].lap_lanes(s, r)))
+                    let lap = [k[0].lap_lanes(s, r), k[1].lap_lanes(s, r)];
+                    two_scale_mean(s, lap, own, small)
                 };
                 // `v_j - v_i = -v_ij`.
                 let c = -viscosity::laplacian_coefficient(vol * s.load(visc), lap);
