@@ -11,10 +11,7 @@ use sph_core::grid::{NeighborGrid, NeighborLists, Neighbors};
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer arguments"))
-        .collect();
+    let args = sph_benches::integer_args();
     let across = args.first().copied().unwrap_or(sph_benches::ACROSS_120K);
     let calls = args.get(1).copied().unwrap_or(20);
     let mut sim = dam_break(across);

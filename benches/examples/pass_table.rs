@@ -9,10 +9,7 @@ use sph_benches::{dam_break, dam_break_two_layers, state_digest};
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer arguments"))
-        .collect();
+    let args = sph_benches::integer_args();
     let across = args.first().copied().unwrap_or(sph_benches::ACROSS_12K);
     let steps = args.get(1).copied().unwrap_or(50);
     let warmup = args.get(2).copied().unwrap_or(5);

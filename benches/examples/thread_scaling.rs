@@ -16,10 +16,7 @@ use sph_benches::dam_break;
 use std::collections::BTreeMap;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer arguments"))
-        .collect();
+    let args = sph_benches::integer_args();
     let across = args.first().copied().unwrap_or(sph_benches::ACROSS_120K);
     let steps = args.get(1).copied().unwrap_or(40);
     let warmup = args.get(2).copied().unwrap_or(3);

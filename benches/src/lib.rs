@@ -18,6 +18,17 @@ pub fn smoke_run() -> bool {
     !std::env::args().any(|a| a == "--bench")
 }
 
+/// The examples' positional arguments, all integers (a clear panic on any other).
+pub fn integer_args() -> Vec<usize> {
+    std::env::args()
+        .skip(1)
+        .map(|a| {
+            a.parse()
+                .unwrap_or_else(|_| panic!("expected integer arguments, got {a:?}"))
+        })
+        .collect()
+}
+
 /// Column width (m).
 const WIDTH: Real = 0.4;
 
