@@ -197,8 +197,8 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let half = s.splat(0.5);
             let d2 = dz.mul_add(dz, dy.mul_add(dy, dx * dx));
             let r = d2.sqrt();
-            // Both layers' kernels, the particle's and the neighbour's of them: a select, not a
-            // branch.
+            // Both layers' kernels; the particle's and each neighbour's is one of the two (a
+            // select, not a branch).
             let small = s.load(small);
             let (dw, hj) = if SINGLE {
                 (ki.dw_dr_lanes(s, r), s.splat(hi))
