@@ -31,6 +31,8 @@ pub fn integer_args() -> Vec<usize> {
 
 /// Column width (m).
 const WIDTH: Real = 0.4;
+/// Column height (m).
+const HEIGHT: Real = 0.6;
 
 /// Particles across the column for about 16,000 fluid particles (22 × 22 × 33 = 15,972).
 pub const ACROSS_16K: usize = 22;
@@ -46,7 +48,7 @@ pub fn dam_break_params(across: usize) -> SimParams {
     let s = WIDTH / across as Real;
     let domain = Domain::new(Vec3::splat(-0.1), Vec3::new(1.7, 0.5, 0.9));
     let mut p = SimParams::new(domain, s);
-    p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * 0.6 as Real).sqrt();
+    p.fluid.speed_of_sound = 10.0 * (2.0 * 9.81 * HEIGHT).sqrt();
     p.fluid.viscosity = 0.0;
     p.fluid.artificial_viscosity = 0.05;
     p
@@ -62,9 +64,9 @@ pub fn dam_break_with(params: SimParams) -> Simulation {
     dam_break_layers(params, 0.0)
 }
 
-/// The dam break with its top two Large spacings in Small particles (half the spacing, an
-/// eighth of the mass), as the distance criterion refines a column at rest: both layers'
-/// kernels in every pair loop (the passes' general form).
+/// The dam break with its top two Large spacings in Small particles (spacing `s / cbrt(n)`,
+/// mass `m / n`, `n` the default `split_count`), as the distance criterion refines a column
+/// at rest: both layers' kernels in every pair loop (the passes' general form).
 pub fn dam_break_two_layers(across: usize) -> Simulation {
     let params = dam_break_params(across);
     let band = 2.0 * params.spacing;
@@ -80,10 +82,10 @@ fn dam_break_layers(params: SimParams, small_band: Real) -> Simulation {
         velocity: Vec3::ZERO,
         material: 0,
     };
-    let top = 0.6 - small_band;
+    let top = HEIGHT - small_band;
     let mut b = SimulationBuilder::new(params).fluid_block(block(0.0, top, Layer::Large));
     if small_band > 0.0 {
-        b = b.fluid_block(block(top, 0.6, Layer::Small));
+        b = b.fluid_block(block(top, HEIGHT, Layer::Small));
     }
     b.solid(Solid::Tank {
         min: Vec3::ZERO,

@@ -97,9 +97,9 @@ pub(crate) use pair_pass;
 
 /// The two-scale symmetrised kernel term `(f(h_i) + f(h_j)) / 2` (eq 4's `W_ij`, and its
 /// derivatives in eqs 14-15) on lanes, from both layers' values `f = [f(h_L), f(h_S)]` of the
-/// lanes' distances: particle `i` is of layer `own` (its value is one of the two, so the pair
-/// loop evaluates two kernels, not three), the neighbours' layers are `small` (1 on a lane
-/// whose neighbour is Small, else 0).
+/// lanes' distances: `own` is particle `i`'s layer index (`Layer::index`, 1 for Small) into
+/// `f` (its value is one of the two, so the pair loop evaluates two kernels, not three), the
+/// neighbours' layers are `small` (1 on a lane whose neighbour is Small, else 0).
 #[inline(always)]
 pub(crate) fn two_scale_mean<S: Simd>(s: S, f: [S::V; 2], own: usize, small: S::V) -> S::V {
     let half = s.splat(0.5);
