@@ -50,6 +50,7 @@
 
 #![warn(missing_docs)]
 
+mod advance;
 pub mod air_resistance;
 pub mod boundary;
 pub mod builder;

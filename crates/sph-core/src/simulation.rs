@@ -1,6 +1,9 @@
 //! The solver: owns the particles, the boundary, the neighbour search and the pipeline of
 //! Algorithm 2, and advances them one step at a time.
 
+use crate::advance::{
+    ACCELERATION_NOT_FINITE, OUTSIDE, POSITION_NOT_FINITE, VELOCITY_NOT_FINITE, advance,
+};
 use crate::boundary::Boundary;
 use crate::builder::Solid;
 use crate::checks::{Monitor, RunChecks};
@@ -21,7 +24,7 @@ use crate::reduce;
 use crate::timing::PassTimings;
 use crate::with_kernel;
 use rayon::prelude::*;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Names of the built-in passes, as they appear in [`PassTimings`].
 pub mod pass_names {
@@ -796,68 +799,57 @@ impl Simulation {
             }
             self.particles.a = acc;
         }
-        let t = Instant::now();
-        // One scan on the good path: a component that is not finite makes the largest
-        // magnitude infinite, and only then is the first such particle looked for.
-        self.last_max_accel = max_acceleration(&self.particles.a);
-        if !self.last_max_accel.is_finite() {
-            let a = &self.particles.a;
-            self.check_finite("acceleration", a.len(), |i| a[i].is_finite())?;
-        }
-        checks += t.elapsed();
-
-        // Velocity (symplectic Euler, first half).
-        let t = Instant::now();
-        {
+        // The velocity update joins the advection pass (`advance`) unless a pass runs
+        // between the two this step.
+        let fused = !(self.passes.iter())
+            .any(|p| p.stage() == Stage::AfterVelocity && p.should_run(self.step));
+        let mut integrate = Duration::ZERO;
+        if !fused {
+            let t = Instant::now();
+            // One scan on the good path: a component that is not finite makes the largest
+            // magnitude infinite, and only then is the first such particle looked for.
+            self.last_max_accel = max_acceleration(&self.particles.a);
+            if !self.last_max_accel.is_finite() {
+                let a = &self.particles.a;
+                self.check_finite("acceleration", a.len(), |i| a[i].is_finite())?;
+            }
+            checks += t.elapsed();
+            // Velocity (symplectic Euler, first half).
+            let t = Instant::now();
             let p = &mut self.particles;
             p.v.par_iter_mut()
                 .zip(p.a.par_iter())
                 .for_each(|(v, a)| *v += *a * dt);
+            integrate += t.elapsed();
+            let after = self.run_passes(Stage::AfterVelocity, dt)?;
+            refinement.splits += after.splits;
+            refinement.merges += after.merges;
         }
-        let mut integrate = t.elapsed();
 
-        let after = self.run_passes(Stage::AfterVelocity, dt)?;
-        refinement.splits += after.splits;
-        refinement.merges += after.merges;
-
-        // Advection, the finiteness checks and the domain check, in one pass: a status per
-        // particle (0 fine, 1 velocity not finite, 2 position not finite, 3 outside).
+        // Advection (after the velocity update when fused), the finiteness checks and the
+        // domain check, in one pass: a status per particle.
         let t = Instant::now();
-        let domain = self.params.domain;
         let mut status = std::mem::take(&mut self.status);
-        {
-            let p = &mut self.particles;
-            status.clear();
-            status.par_extend(p.x.par_iter_mut().zip(p.v.par_iter()).map(|(x, v)| {
-                *x = domain.wrap(*x + *v * dt);
-                if !v.is_finite() {
-                    1u8
-                } else if !x.is_finite() {
-                    2
-                } else if !domain.contains(*x) {
-                    3
-                } else {
-                    0
-                }
-            }));
+        let p = &mut self.particles;
+        let a = fused.then_some(&p.a[..]);
+        let found = advance(&self.params.domain, dt, a, &mut p.x, &mut p.v, &mut status);
+        if fused {
+            self.last_max_accel = found.max_accel;
         }
-        // The not-finite (1, 2) and the outside (3) particles, counted in one scan.
-        let [bad, removed] = reduce::count_two(status.len(), |i| {
-            [matches!(status[i], 1 | 2), status[i] == 3]
-        });
-        for (code, quantity) in [(1, "velocity"), (2, "position")] {
-            if let Some(i) = (bad > 0)
-                .then(|| reduce::first_idx(status.len(), |i| status[i] == code))
-                .flatten()
-            {
-                return Err(StepError::NonFinite {
-                    quantity,
-                    id: self.particles.id[i],
-                    step: self.step + 1,
-                    time: self.time,
-                });
+        if found.not_finite > 0 {
+            for (code, quantity) in [
+                (ACCELERATION_NOT_FINITE, "acceleration"),
+                (VELOCITY_NOT_FINITE, "velocity"),
+                (POSITION_NOT_FINITE, "position"),
+            ] {
+                self.check_finite(quantity, status.len(), |i| status[i] != code)?;
             }
         }
+        let removed = found.outside;
+        // Looked up before the leaving particles are removed: the index is of this order.
+        let fastest = found.fastest.map_or((0.0, None), |(v2, i)| {
+            (v2.sqrt(), Some(self.particles.id[i]))
+        });
         integrate += t.elapsed();
         let t = Instant::now();
         let time = self.time + dt;
@@ -866,12 +858,12 @@ impl Simulation {
             &self.particles,
             (&self.solids, self.wall_thickness),
             removed,
-            |i| status[i] == 3,
+            |i| status[i] == OUTSIDE,
             self.step + 1,
             time,
         )?;
         if removed > 0 {
-            let keep: Vec<bool> = status.iter().map(|&s| s != 3).collect();
+            let keep: Vec<bool> = status.iter().map(|&s| s != OUTSIDE).collect();
             self.particles.retain(&keep);
             // Rebuilt at the next step, with the skin: particles leave rarely (a splash over
             // an open tank's rim), unlike the splits and merges of every adaptivity step.
@@ -892,7 +884,6 @@ impl Simulation {
             (e.abs(), e)
         });
         let mean_density_error = if n == 0 { 0.0 } else { error_sum / n as Real };
-        let fastest = self.fastest();
         self.fastest_after_step = Some(fastest);
         let max_speed = fastest.0;
         checks += t.elapsed();

@@ -85,3 +85,79 @@ fn a_step_called_outside_a_pool_runs_on_a_worker_with_the_same_bits() {
         "a step called outside a pool gives other bits"
     );
 }
+
+/// A pass after the velocity update that changes nothing: with one, the step takes the
+/// separate velocity update; without, the one fused into advection (`advance.rs`).
+struct IdleAfterVelocity;
+
+impl sph_core::Pass for IdleAfterVelocity {
+    fn name(&self) -> &'static str {
+        "idle"
+    }
+    fn stage(&self) -> sph_core::Stage {
+        sph_core::Stage::AfterVelocity
+    }
+    fn run(
+        &mut self,
+        _: &sph_core::StepContext<'_>,
+        _: &mut sph_core::Particles,
+    ) -> Result<sph_core::PassOutcome, sph_core::StepError> {
+        Ok(sph_core::PassOutcome::default())
+    }
+}
+
+/// From step `at` on, writes a NaN acceleration into particle `k` (store order).
+struct NanForce {
+    at: u64,
+    k: usize,
+}
+
+impl sph_core::Force for NanForce {
+    fn name(&self) -> &'static str {
+        "nan"
+    }
+    fn apply(
+        &mut self,
+        ctx: &sph_core::StepContext<'_>,
+        _: &mut sph_core::Particles,
+        acc: &mut [Vec3],
+    ) {
+        if ctx.step >= self.at {
+            acc[self.k].y = f64::NAN;
+        }
+    }
+}
+
+/// The fused velocity update and advection give the bits of the separate passes: step sizes
+/// (from the largest acceleration) and largest speeds of every step, positions and velocities
+/// of the last good one, and the same error, naming the same particle, when an acceleration
+/// is not finite.
+#[test]
+fn the_fused_velocity_update_gives_the_bits_of_the_separate_one() {
+    let run = |separate: bool| {
+        let mut sim = martin_moyce_sim(martin_moyce(10, 0.2), 0.2);
+        if separate {
+            sim.add_pass(Box::new(IdleAfterVelocity));
+        }
+        sim.add_force(Box::new(NanForce { at: 120, k: 77 }));
+        let (mut reports, mut last_good) = (Vec::new(), None);
+        let err = loop {
+            match sim.step() {
+                Ok(r) => {
+                    reports.push((r.dt.to_bits(), r.max_speed.to_bits()));
+                    let p = sim.particles();
+                    last_good = Some((p.x.clone(), p.v.clone()));
+                }
+                Err(e) => break e,
+            }
+        };
+        // (The failed step leaves the particles partly advanced, differently in the two.)
+        (reports, err.to_string(), last_good)
+    };
+    let (fused, separate) = (run(false), run(true));
+    assert_eq!(fused.0.len(), 120, "the NaN stops the run at step 121");
+    assert_eq!(fused.0, separate.0, "step sizes or largest speeds differ");
+    assert!(fused.1.contains("non-finite acceleration"), "{}", fused.1);
+    assert_eq!(fused.1, separate.1);
+    assert!(fused.2 == separate.2, "positions or velocities differ");
+}
