@@ -26,19 +26,20 @@
 
 use crate::boundary::Boundary;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass, two_scale_mean};
+use crate::kernel::{Kernel, Neighbours4, pair_pass, signed_by_layer};
 use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::MaterialTable;
 use crate::params::SimParams;
-use crate::particles::{Layer, Particles};
+use crate::particles::Particles;
 use crate::simd::{Lanes4, ParticleMap, Simd, par_map};
 use rayon::prelude::*;
 
 /// Advances `density` by `dt` and recomputes `pressure` of every particle.
 ///
 /// `rate` is scratch space for `drho/dt` (the new densities may only be written once every
-/// particle's rate has been read from the old ones).
+/// particle's rate has been read from the old ones), `signed` for the masses with the layers
+/// ([`signed_by_layer`]) of a scene of two layers.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn advance_density<K: Kernel>(
     k: &[K; 2],
@@ -51,9 +52,12 @@ pub(crate) fn advance_density<K: Kernel>(
     boundary: &Boundary,
     bnb: &Neighbors,
     p: &mut Particles,
-    rate: &mut Vec<Real>,
+    (rate, signed): (&mut Vec<Real>, &mut Vec<Real>),
 ) {
     let single = p.count_per_layer().contains(&0);
+    if !single {
+        signed_by_layer(&p.mass, &p.layer, signed);
+    }
     let args = Args {
         params,
         table,
@@ -68,7 +72,7 @@ pub(crate) fn advance_density<K: Kernel>(
     pair_pass!(
         params.domain.is_periodic(),
         single,
-        density_rate::<K>(k, &args, p, rate)
+        density_rate::<K>(k, &args, p, signed, rate)
     );
     p.density
         .par_iter_mut()
@@ -95,9 +99,10 @@ fn density_rate<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     k: &[K; 2],
     a: &Args,
     p: &Particles,
+    signed: &[Real],
     rate: &mut [Real],
 ) {
-    let map = RatePass::<K, PERIODIC, SINGLE> { k, a, p };
+    let map = RatePass::<K, PERIODIC, SINGLE> { k, a, p, signed };
     par_map(&map, rate);
 }
 
@@ -106,6 +111,8 @@ struct RatePass<'a, K, const PERIODIC: bool, const SINGLE: bool> {
     k: &'a [K; 2],
     a: &'a Args<'a>,
     p: &'a Particles,
+    /// The masses with the layers in their signs ([`signed_by_layer`]; empty in `SINGLE`).
+    signed: &'a [Real],
 }
 
 impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
@@ -123,8 +130,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         // Every column cut to the positions' length: one bounds check per neighbour.
         let (x, n) = (&p.x, p.x.len());
         let (v, mass, rho) = (&p.v[..n], &p.mass[..n], &p.density[..n]);
-        let (layer, material) = (&p.layer[..n], &p.material[..n]);
-        let own = layer[i].index();
+        let material = &p.material[..n];
+        let signed = &self.signed[..if SINGLE { 0 } else { n }];
+        let own = p.layer[i].index();
         let ki = &k[own];
         let rho0 = a.table.rest_density[a.table.index(material, i)];
         // rho^H_ji = rho0 g . x_ji / c0^2 = -(rho0 / c0^2) g . x_ij.
@@ -143,16 +151,11 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         crate::for_each_chunk!(a.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
             let vij = differences(s, vi, v, &chunk);
-            let (mut mj, mut rhoj) = ([0.0; LANES], [1.0; LANES]);
-            let (mut small, mut same) = ([0.0; LANES], [0.0; LANES]);
+            let (mut mj, mut rhoj, mut same) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
             crate::for_each_lane!(chunk, |l, j| {
-                mj[l] = mass[j];
+                // Two layers: the mass with the layer in its sign.
+                mj[l] = if SINGLE { mass[j] } else { signed[j] };
                 rhoj[l] = rho[j];
-                small[l] = if !SINGLE && layer[j] == Layer::Small {
-                    1.0
-                } else {
-                    0.0
-                };
                 // Diffusion within one material only (module docs).
                 same[l] = if !multi || material[j] == material[i] {
                     1.0
@@ -162,18 +165,19 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
             });
             let d2 = dx * dx + dy * dy + dz * dz;
             let r = d2.sqrt();
-            let dw = if SINGLE {
+            let nbr = Neighbours4::new(s.load(mj), chunk.len(), own);
+            let dw = if SINGLE || !nbr.mixed {
                 ki.dw_dr_lanes(s, r)
             } else {
-                let dw = [k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r)];
-                two_scale_mean(s, dw, own, s.load(small))
+                nbr.two_scale_mean(s, [k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r)], own)
             };
+            let mjv = if SINGLE { s.load(mj) } else { nbr.weight };
             // gradW_ij = x_ij dW/r; x_ji . gradW_ij = -r dW. Both terms over the one
             // reciprocal `1 / (r (r^2 + eps) rho_j)` (divisions bound the pair loop):
             // `V_j dW/r = m_j dW (r^2 + eps) inv`, `V_j (-r dW) / (r^2 + eps) = -m_j r^2 dW inv`.
             let de = d2 + eps;
             let inv = one / (r.max(tiny) * de * s.load(rhoj));
-            let m_dw = s.load(mj) * dw * inv;
+            let m_dw = mjv * dw * inv;
             let vx = vij[0] * dx + vij[1] * dy + vij[2] * dz;
             div = div + vx * (m_dw * de);
             if dcoef > 0.0 {

@@ -6,7 +6,7 @@
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass, two_scale_mean};
+use crate::kernel::{Kernel, Neighbours4, pair_pass, signed_by_layer};
 use crate::lanes::{LANES, live_or, separations};
 use crate::math::Real;
 use crate::math::Vec3;
@@ -17,13 +17,14 @@ use crate::simd::{Lanes4, ParticleMap, Simd, par_map};
 use rayon::prelude::*;
 
 /// Computes `density` and `pressure` of every particle; `theta` is scratch for the rest
-/// volumes of a multi-fluid scene.
+/// volumes of a multi-fluid scene, `signed` for the weights with the layers
+/// ([`signed_by_layer`]) of a scene of two layers.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn density_and_pressure<K: Kernel>(
     k: &[K; 2],
     params: &SimParams,
     table: &MaterialTable,
-    theta: &mut Vec<Real>,
+    (theta, signed): (&mut Vec<Real>, &mut Vec<Real>),
     nb: &Neighbors,
     boundary: &Boundary,
     bnb: &Neighbors,
@@ -37,7 +38,7 @@ pub(crate) fn density_and_pressure<K: Kernel>(
     pair_pass!(
         params.domain.is_periodic(),
         single,
-        pass::<K>(k, params, table, theta, nb, boundary, bnb, p)
+        pass::<K>(k, params, table, (theta, signed), nb, boundary, bnb, p)
     );
 }
 
@@ -46,7 +47,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     k: &[K; 2],
     params: &SimParams,
     table: &MaterialTable,
-    theta: &mut Vec<Real>,
+    (theta, signed): (&mut Vec<Real>, &mut Vec<Real>),
     nb: &Neighbors,
     boundary: &Boundary,
     bnb: &Neighbors,
@@ -55,7 +56,11 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
     let (x, layer, material) = (&p.x, &p.layer, &p.material);
     // Eq 4 weighs by mass; the multi-fluid form by rest volume (`crate::multifluid`).
     let s = Summation::new(table, &p.mass, material, theta);
+    if !SINGLE {
+        signed_by_layer(s.weight, layer, signed);
+    }
     let map = DensityPass::<K, PERIODIC, SINGLE> {
+        signed,
         k,
         domain: &params.domain,
         table,
@@ -76,6 +81,8 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool>(
 
 /// The density sum: everything one particle's density reads.
 struct DensityPass<'a, K, const PERIODIC: bool, const SINGLE: bool> {
+    /// The weights with the layers in their signs ([`signed_by_layer`]; empty in `SINGLE`).
+    signed: &'a [Real],
     k: &'a [K; 2],
     domain: &'a Domain,
     table: &'a MaterialTable,
@@ -97,8 +104,9 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
     fn at<S: Simd>(&self, s: S, i: usize) -> Real {
         let (k, x, domain) = (self.k, self.x, self.domain);
         // Every column cut to the positions' length: one bounds check per neighbour.
-        let (layer, mass) = (&self.layer[..x.len()], &self.s.weight[..x.len()]);
-        let own = layer[i].index();
+        let mass = &self.s.weight[..x.len()];
+        let signed = &self.signed[..if SINGLE { 0 } else { x.len() }];
+        let own = self.layer[i].index();
         let ki = &k[own];
         let xi = x[i];
         // The pair terms four lanes at a time (`crate::simd`); a padding lane has zero mass
@@ -106,28 +114,27 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool> ParticleMap
         let mut sum = s.splat(0.0);
         crate::for_each_chunk!(self.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, domain, xi, x, &chunk);
-            let (mut mj, mut small) = ([0.0; LANES], [0.0; LANES]);
+            let mut sw = [0.0; LANES];
             if !SINGLE {
                 crate::for_each_lane!(chunk, |l, j| {
-                    mj[l] = mass[j];
-                    small[l] = if layer[j] == Layer::Small { 1.0 } else { 0.0 };
+                    sw[l] = signed[j];
                 });
             }
+            let nbr = Neighbours4::new(s.load(sw), chunk.len(), own);
             // One mass: `m_i` on the live lanes, 0 on padding ones (lane `l` is live when
             // `l < len`), a select instead of four loads.
             let mj = if SINGLE {
                 live_or(s, &chunk, s.splat(mass[i]), 0.0)
             } else {
-                s.load(mj)
+                nbr.weight
             };
             let r = (dx * dx + dy * dy + dz * dz).sqrt();
-            // One layer: both kernels are the same instance, so `W(h_j) = W(h_i)`, and
-            // `(1 / 2) (w + w)` is `w` exactly (scaling by 2 is exact).
-            let w = if SINGLE {
+            // Neighbours of the particle's layer only: `W(h_j) = W(h_i)`, and `(1 / 2) (w + w)`
+            // is `w` exactly (scaling by 2 is exact).
+            let w = if SINGLE || !nbr.mixed {
                 ki.w_lanes(s, r)
             } else {
-                let w = [k[0].w_lanes(s, r), k[1].w_lanes(s, r)];
-                two_scale_mean(s, w, own, s.load(small))
+                nbr.two_scale_mean(s, [k[0].w_lanes(s, r), k[1].w_lanes(s, r)], own)
             };
             sum = sum + mj * w;
         });

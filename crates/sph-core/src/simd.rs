@@ -149,6 +149,12 @@ pub trait Lanes4:
     fn lt_select(a: Self, b: Self, t: Self, f: Self) -> Self;
     /// Bit `l` set where lane `l` of `a` is less than that of `b` (false for NaN).
     fn lt_mask(a: Self, b: Self) -> u32;
+    /// Bit `l` set where lane `l` has its sign bit set (`-0` included).
+    fn sign_mask(self) -> u32;
+    /// `if m.is_sign_negative() { t } else { f }` lane by lane (`-0` included).
+    fn sign_select(m: Self, t: Self, f: Self) -> Self;
+    /// `|self|` lane by lane (the sign bit cleared, as `Real::abs`).
+    fn abs(self) -> Self;
     /// The lanes.
     fn to_array(self) -> [Real; 4];
     /// `(l0 + l1) + (l2 + l3)`: the partial sums of the lanes added in a fixed order.
@@ -241,6 +247,28 @@ impl Lanes4 for P4 {
     #[inline(always)]
     fn lt_mask(a: P4, b: P4) -> u32 {
         (0..4).map(|l| u32::from(a.0[l] < b.0[l]) << l).sum()
+    }
+    #[inline(always)]
+    fn sign_mask(self) -> u32 {
+        (0..4)
+            .map(|l| u32::from(self.0[l].is_sign_negative()) << l)
+            .sum()
+    }
+    #[inline(always)]
+    fn sign_select(m: P4, t: P4, f: P4) -> P4 {
+        let lane = |l: usize| {
+            if m.0[l].is_sign_negative() {
+                t.0[l]
+            } else {
+                f.0[l]
+            }
+        };
+        P4([lane(0), lane(1), lane(2), lane(3)])
+    }
+    #[inline(always)]
+    fn abs(self) -> P4 {
+        let a = self.0;
+        P4([a[0].abs(), a[1].abs(), a[2].abs(), a[3].abs()])
     }
     #[inline(always)]
     fn to_array(self) -> [Real; 4] {
@@ -377,6 +405,19 @@ mod avx_lanes {
         #[inline(always)]
         fn lt_mask(a: A4, b: A4) -> u32 {
             unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(a.0, b.0)) as u32 }
+        }
+        #[inline(always)]
+        fn sign_mask(self) -> u32 {
+            unsafe { _mm256_movemask_pd(self.0) as u32 }
+        }
+        #[inline(always)]
+        fn sign_select(m: A4, t: A4, f: A4) -> A4 {
+            // `blendv` reads the sign bit of each lane of its mask.
+            A4(unsafe { _mm256_blendv_pd(f.0, t.0, m.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> A4 {
+            A4(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
         }
         #[inline(always)]
         fn to_array(self) -> [Real; 4] {
@@ -537,7 +578,19 @@ mod tests {
                 S::V::lt_mask(a, b),
                 S::V::lt_mask(b, a),
                 S::V::lt_mask(-b, a),
+                a.sign_mask(),
+                (-a).sign_mask(),
             ]);
+            // The sign select and |x| as bits: -0 counts as negative, NaN keeps its payload.
+            let c = s.load([-2.0, 0.0, -f64::INFINITY, -f64::NAN]);
+            let picked = S::V::sign_select(a, b, c).to_array();
+            let abs = a.abs().to_array();
+            out.extend(
+                picked
+                    .iter()
+                    .chain(&abs)
+                    .map(|v| v.to_bits() as u32 ^ (v.to_bits() >> 32) as u32),
+            );
             out
         }
     }
@@ -559,6 +612,12 @@ mod tests {
         // a < b: 1 < 1.5 only (-0 < 0 and inf < inf are false, NaN compares false); b < a:
         // none; -b < a: -1.5 < 1 and -inf < inf.
         want.extend([0b0001, 0b0000, 0b0101]);
+        // Sign bits: -0 only in `a`; 1, inf and NaN (positive) in `-a`.
+        want.extend([0b0010, 0b1101]);
+        // `sign_select(a, b, c)`: c, b (a's -0), c, c; `|a|`: 1, 0, inf, NaN.
+        let bits = |v: f64| v.to_bits() as u32 ^ (v.to_bits() >> 32) as u32;
+        let (nan, inf) = (f64::NAN, f64::INFINITY);
+        want.extend([-2.0, 0.0, -inf, -nan, 1.0, 0.0, inf, nan].map(bits));
         assert_eq!(wide, want);
     }
 

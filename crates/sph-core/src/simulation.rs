@@ -90,6 +90,9 @@ pub struct Simulation {
     wall_to_fluid: NeighborLists,
     /// Scratch of the force pass: `p / rho^2` per particle.
     p_over_rho2: Vec<Real>,
+    /// Scratch of the two-layer pair loops: the weights with the layers in their signs
+    /// (`kernel::signed_by_layer`), filled by each pass that reads it.
+    signed_weights: Vec<Real>,
     /// Scratch of the interface correction ([`crate::interface`]).
     interface: crate::interface::InterfaceScratch,
     /// Per-material constants (one entry for a single-fluid scene).
@@ -148,6 +151,7 @@ impl Simulation {
             boundary_neighbors: Neighbors::default(),
             wall_to_fluid: NeighborLists::default(),
             p_over_rho2: Vec::new(),
+            signed_weights: Vec::new(),
             interface: Default::default(),
             materials,
             rest_volume: Vec::new(),
@@ -386,7 +390,10 @@ impl Simulation {
             ("wall-to-fluid lists", self.wall_to_fluid.memory_bytes()),
             (
                 "step scratch",
-                (self.p_over_rho2.capacity() + self.rest_volume.capacity()) * real
+                (self.p_over_rho2.capacity()
+                    + self.rest_volume.capacity()
+                    + self.signed_weights.capacity())
+                    * real
                     + self.status.capacity(),
             ),
             (
@@ -637,9 +644,9 @@ impl Simulation {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
             match self.params.density_method {
-                DensityMethod::Summation => density_and_pressure(&k, &self.params, &self.materials, &mut self.rest_volume, nb, &self.boundary, bnb, &mut self.particles),
+                DensityMethod::Summation => density_and_pressure(&k, &self.params, &self.materials, (&mut self.rest_volume, &mut self.signed_weights), nb, &self.boundary, bnb, &mut self.particles),
                 // The force pass's scratch is free until the force pass.
-                DensityMethod::Continuity { diffusion } => advance_density(&k, &self.params, &self.materials, diffusion, gravity, dt, nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2),
+                DensityMethod::Continuity { diffusion } => advance_density(&k, &self.params, &self.materials, diffusion, gravity, dt, nb, &self.boundary, bnb, &mut self.particles, (&mut self.p_over_rho2, &mut self.signed_weights)),
             }
         });
         self.timings.record(pass_names::DENSITY, t.elapsed());
@@ -662,7 +669,7 @@ impl Simulation {
         with_kernel!(kernel, K => {
             let k = [K::new(layers.support[0]), K::new(layers.support[1])];
             let (nb, bnb) = (&self.neighbors, &self.boundary_neighbors);
-            internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, &mut self.p_over_rho2);
+            internal_forces(&k, &self.params, &self.materials, self.params.gravity_at(self.time), nb, &self.boundary, bnb, &mut self.particles, (&mut self.p_over_rho2, &mut self.signed_weights));
             self.timings.record(pass_names::FORCES, t.elapsed());
             // Only where both layers meet in a single-fluid scene that asks for it.
             let sweeps = self.params.interface_sweeps;

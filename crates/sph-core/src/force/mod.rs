@@ -12,7 +12,7 @@ mod viscosity;
 use crate::boundary::Boundary;
 use crate::domain::Domain;
 use crate::grid::Neighbors;
-use crate::kernel::{Kernel, pair_pass, two_scale_mean};
+use crate::kernel::{Kernel, Neighbours4, pair_pass, signed_by_layer};
 use crate::lanes::{LANES, differences, separations};
 use crate::math::{Real, Vec3};
 use crate::multifluid::{MaterialTable, pressure_factor};
@@ -23,7 +23,8 @@ use crate::simd::{Lanes4, ParticleMap, Simd, par_map};
 /// Writes `a_i` = gravity + pressure + viscosity (+ boundary terms) for every particle.
 ///
 /// `p_over_rho2` is scratch space for `p_i / rho_i^2` (multi-fluid: `p_i V_i^2`), computed
-/// once per particle instead of once per pair (the same division, so the same bits).
+/// once per particle instead of once per pair (the same division, so the same bits);
+/// `signed` for the masses with the layers ([`signed_by_layer`]) of a scene of two layers.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn internal_forces<K: Kernel>(
     k: &[K; 2],
@@ -34,10 +35,14 @@ pub(crate) fn internal_forces<K: Kernel>(
     boundary: &Boundary,
     bnb: &Neighbors,
     p: &mut Particles,
-    p_over_rho2: &mut Vec<Real>,
+    (p_over_rho2, signed): (&mut Vec<Real>, &mut Vec<Real>),
 ) {
     pressure_factor(table, p, p_over_rho2);
     let q: &[Real] = p_over_rho2;
+    let single = p.one_layer_one_mass();
+    if !single {
+        signed_by_layer(&p.mass, &p.layer, signed);
+    }
     let f = Forces {
         k,
         params,
@@ -48,9 +53,9 @@ pub(crate) fn internal_forces<K: Kernel>(
         bnb,
     };
     if table.multi {
-        f.dispatch::<true>(p, q);
+        f.dispatch::<true>(p, q, signed, single);
     } else {
-        f.dispatch::<false>(p, q);
+        f.dispatch::<false>(p, q, signed, single);
     }
 }
 
@@ -67,12 +72,17 @@ struct Forces<'a, K> {
 
 impl<K: Kernel> Forces<'_, K> {
     /// Static dispatch on periodicity and on "one layer, one mass" (see `density`).
-    fn dispatch<const MULTI: bool>(&self, p: &mut Particles, q: &[Real]) {
-        let single = p.one_layer_one_mass();
+    fn dispatch<const MULTI: bool>(
+        &self,
+        p: &mut Particles,
+        q: &[Real],
+        signed: &[Real],
+        single: bool,
+    ) {
         pair_pass!(
             self.params.domain.is_periodic(),
             single,
-            pass::<K, MULTI>(self, p, q)
+            pass::<K, MULTI>(self, p, q, signed)
         );
     }
 }
@@ -81,6 +91,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
     f: &Forces<'_, K>,
     p: &mut Particles,
     q: &[Real],
+    signed: &[Real],
 ) {
     let params = f.params;
     let fl = &params.fluid;
@@ -112,6 +123,7 @@ fn pass<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>(
         layer: &p.layer,
         material: &p.material,
         q,
+        signed,
     };
     par_map(&map, &mut p.a);
 }
@@ -141,6 +153,8 @@ struct ForcePass<'a, K, const PERIODIC: bool, const SINGLE: bool, const MULTI: b
     material: &'a [u16],
     /// `p / rho^2` (multi-fluid: `p V^2`) per particle.
     q: &'a [Real],
+    /// The masses with the layers in their signs ([`signed_by_layer`]; empty in `SINGLE`).
+    signed: &'a [Real],
 }
 
 impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> ParticleMap
@@ -153,12 +167,12 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         // Every column cut to the positions' length: one bounds check per neighbour, not five.
         let (k, x) = (self.k, self.x);
         let n = x.len();
-        let (v, mass, rho, q) = (&self.v[..n], &self.mass[..n], &self.rho[..n], &self.q[..n]);
-        let layer = &self.layer[..n];
+        let (v, rho, q) = (&self.v[..n], &self.rho[..n], &self.q[..n]);
+        let signed = &self.signed[..if SINGLE { 0 } else { n }];
         let (alpha, c0, mu, paper) = (self.alpha, self.c0, self.mu, self.paper);
-        let own = layer[i].index();
+        let own = self.layer[i].index();
         let ki = &k[own];
-        let (xi, vi, mi, rho_i) = (x[i], v[i], mass[i], rho[i]);
+        let (xi, vi, mi, rho_i) = (x[i], v[i], self.mass[i], rho[i]);
         let pi = q[i];
         // Multi-fluid: `1/m_i` of `-(1/m_i) (p_i V_i^2 + p_j V_j^2) gradW`, and the particle's
         // own rest density for the walls.
@@ -177,14 +191,12 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
         crate::for_each_chunk!(self.nb.of(i).chunks::<LANES>(), |chunk| {
             let [dx, dy, dz] = separations::<S, PERIODIC>(s, self.domain, xi, x, &chunk);
             let [vx, vy, vz] = differences(s, vi, v, &chunk);
-            let (mut mj, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
-            // `small`: 1 for a Small neighbour, else 0 (a lane mask for the selects below).
-            let (mut small, mut visc) = ([0.0; LANES], [1.0; LANES]);
+            let (mut sw, mut rhoj, mut qj) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
+            let mut visc = [1.0; LANES];
             crate::for_each_lane!(chunk, |l, j| {
                 (rhoj[l], qj[l]) = (rho[j], q[j]);
                 if !SINGLE {
-                    mj[l] = mass[j];
-                    small[l] = if layer[j] == Layer::Small { 1.0 } else { 0.0 };
+                    sw[l] = signed[j];
                 }
                 if MULTI && mu > 0.0 {
                     visc[l] = self
@@ -197,20 +209,19 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
             let half = s.splat(0.5);
             let d2 = dz.mul_add(dz, dy.mul_add(dy, dx * dx));
             let r = d2.sqrt();
-            // Both layers' kernels; the particle's and each neighbour's is one of the two (a
-            // select, not a branch).
-            let small = s.load(small);
-            let (dw, hj) = if SINGLE {
+            // Both layers' kernels where the chunk has neighbours of the other layer; the
+            // particle's and each neighbour's is one of the two (a select, not a branch).
+            let nbr = Neighbours4::new(s.load(sw), chunk.len(), own);
+            let (dw, hj) = if SINGLE || !nbr.mixed {
                 (ki.dw_dr_lanes(s, r), s.splat(hi))
             } else {
                 let dw = [k[0].dw_dr_lanes(s, r), k[1].dw_dr_lanes(s, r)];
-                let (h0, h1) = (s.splat(k[0].support()), s.splat(k[1].support()));
-                let hj = S::V::lt_select(half, small, h1, h0);
-                (two_scale_mean(s, dw, own, small), hj)
+                let hj = nbr.by_layer(s.splat(k[0].support()), s.splat(k[1].support()));
+                (nbr.two_scale_mean(s, dw, own), hj)
             };
             // One mass: `m_j = m_i`; a padding lane (zero separation) is masked out below
             // whatever its mass.
-            let mjv = if SINGLE { s.splat(mi) } else { s.load(mj) };
+            let mjv = if SINGLE { s.splat(mi) } else { nbr.weight };
             let rhojv = s.load(rhoj);
             // Eq 14, and Monaghan's `-m_j Pi_ij` as a fraction `num / den`, both per unit of
             // `gradW_ij = x_ij dW/r`: `s = (t den + num) dW / (r den)`, one division per pair.
@@ -248,11 +259,10 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool> Par
                 } else {
                     mjv / rhojv
                 };
-                let lap = if SINGLE {
+                let lap = if SINGLE || !nbr.mixed {
                     ki.lap_lanes(s, r)
                 } else {
-                    let lap = [k[0].lap_lanes(s, r), k[1].lap_lanes(s, r)];
-                    two_scale_mean(s, lap, own, small)
+                    nbr.two_scale_mean(s, [k[0].lap_lanes(s, r), k[1].lap_lanes(s, r)], own)
                 };
                 // `v_j - v_i = -v_ij`.
                 let c = -viscosity::laplacian_coefficient(vol * s.load(visc), lap);

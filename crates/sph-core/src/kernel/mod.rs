@@ -23,7 +23,9 @@ pub use mueller2003::Mueller2003;
 pub use wendland_c2::WendlandC2;
 
 use crate::math::{Real, Vec3};
+use crate::particles::Layer;
 use crate::simd::{Lanes4, Simd};
+use rayon::prelude::*;
 
 /// A radial smoothing kernel with support radius `h`, constants precomputed.
 pub trait Kernel: Copy + Send + Sync + 'static {
@@ -95,16 +97,62 @@ macro_rules! pair_pass {
 }
 pub(crate) use pair_pass;
 
-/// The two-scale symmetrised kernel term `(f(h_i) + f(h_j)) / 2` (eq 4's `W_ij`, and its
-/// derivatives in eqs 14-15) on lanes, from both layers' values `f = [f(h_L), f(h_S)]` of the
-/// lanes' distances: `own` is particle `i`'s layer index (`Layer::index`, 1 for Small) into
-/// `f` (its value is one of the two, so the pair loop evaluates two kernels, not three), the
-/// neighbours' layers are `small` (1 on a lane whose neighbour is Small, else 0).
-#[inline(always)]
-pub(crate) fn two_scale_mean<S: Simd>(s: S, f: [S::V; 2], own: usize, small: S::V) -> S::V {
-    let half = s.splat(0.5);
-    let fi = if own == 1 { f[1] } else { f[0] };
-    half * (fi + S::V::lt_select(half, small, f[1], f[0]))
+/// The weights `w` of the particles (masses, or the multi-fluid rest volumes: never negative)
+/// with each one's layer in the sign bit: `-w` for a Small particle (`-0` for a Small one of
+/// zero mass, as a split's children start). The two-layer pair loops gather a neighbour's
+/// weight and layer in this one column ([`Neighbours4`]) instead of two, and evaluate one
+/// kernel for a chunk of the particle's own layer (session 21, the two-layer dam break of
+/// `LAYERS=2 pass_table 43 10 2`, 2 threads, min of 3 interleaved rounds: density 12.67 ->
+/// 9.94 ms, forces 20.58 -> 19.51, step 46.96 -> 44.18; the same bits).
+pub(crate) fn signed_by_layer(w: &[Real], layer: &[Layer], out: &mut Vec<Real>) {
+    out.clear();
+    out.par_extend(
+        (w.par_iter().zip(layer.par_iter())).map(|(&w, &l)| if l == Layer::Small { -w } else { w }),
+    );
+}
+
+/// A chunk of neighbours on lanes, from their [`signed_by_layer`] values: their weights, their
+/// layers, and whether some live lane is of the other layer than particle `i`.
+#[derive(Clone, Copy)]
+pub(crate) struct Neighbours4<V> {
+    /// `|signed|`: the weights (0 on a padding lane).
+    pub weight: V,
+    /// The signed values: a lane's sign bit says Small.
+    signed: V,
+    /// Some live lane's layer is not particle `i`'s: only then do the two-scale means need
+    /// both layers' kernels (otherwise `(f + f) / 2 = f` exactly, one evaluation).
+    pub mixed: bool,
+}
+
+impl<V: Lanes4> Neighbours4<V> {
+    /// The lanes `signed` of a chunk of `live` neighbours of a particle of layer index `own`
+    /// (`Layer::index`, 1 for Small).
+    #[inline(always)]
+    pub fn new(signed: V, live: usize, own: usize) -> Self {
+        let all = (1u32 << live) - 1;
+        let small = signed.sign_mask() & all;
+        Self {
+            weight: signed.abs(),
+            signed,
+            mixed: small != if own == 1 { all } else { 0 },
+        }
+    }
+
+    /// `large` on the lanes of Large neighbours, `small` on those of Small ones.
+    #[inline(always)]
+    pub fn by_layer(&self, large: V, small: V) -> V {
+        V::sign_select(self.signed, small, large)
+    }
+
+    /// The two-scale symmetrised kernel term `(f(h_i) + f(h_j)) / 2` (eq 4's `W_ij`, and its
+    /// derivatives in eqs 14-15) from both layers' values `f = [f(h_L), f(h_S)]` of the
+    /// lanes' distances, for a particle of layer index `own` (its value is one of the two, so
+    /// the pair loop evaluates two kernels, not three).
+    #[inline(always)]
+    pub fn two_scale_mean<S: Simd<V = V>>(&self, s: S, f: [V; 2], own: usize) -> V {
+        let fi = if own == 1 { f[1] } else { f[0] };
+        s.splat(0.5) * (fi + self.by_layer(f[0], f[1]))
+    }
 }
 
 /// The "Brookshaw / Morris" Laplacian `-2 (dW/dr) / r`, used by kernels whose second
