@@ -18,7 +18,7 @@ use crate::multifluid::MaterialTable;
 use crate::params::{
     BoundaryModel, DensityMethod, LayerParams, NegativePressure, SimParams, TimeStepping,
 };
-use crate::particles::{Layer, ParticleId, Particles};
+use crate::particles::{ParticleId, Particles};
 use crate::pass::{Force, Pass, PassOutcome, Stage, StepContext};
 use crate::reduce;
 use crate::timing::PassTimings;
@@ -578,13 +578,12 @@ impl Simulation {
         let layer = &self.particles.layer;
         let x = &self.particles.x;
         let support = self.layers.support;
-        // One layer present: one radius class, no per-candidate class lookup.
-        let (classes, radii): (LayerClass, std::ops::Range<usize>) =
-            match self.particles.only_layer() {
-                Some(l) => (|_, _| 0, l..l + 1),
-                None => (|l, i| l[i].index(), 0..2),
-            };
-        let class = |i: usize| classes(layer, i);
+        // One layer present: one radius class, no per-candidate class lookup. (One closure,
+        // inlined into the walk and the filter: through a function pointer, the two-layer
+        // build paid an indirect call per candidate.)
+        let only = self.particles.only_layer();
+        let radii = only.map_or(0..2, |l| l..l + 1);
+        let class = |i: usize| if only.is_some() { 0 } else { layer[i].index() };
         let adami =
             self.params.boundary_model == BoundaryModel::Adami2012 && !self.boundary.is_empty();
         if rebuild {
@@ -917,9 +916,6 @@ impl Simulation {
         Ok(last)
     }
 }
-
-/// Radius class of particle `i` from the layer column.
-type LayerClass = fn(&[Layer], usize) -> usize;
 
 /// The state of the Verlet lists (held by `neighbors` and `boundary_neighbors`,
 /// [`NeighborLists::build_verlet`]): the positions they were built at, the skin, the largest
