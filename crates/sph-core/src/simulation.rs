@@ -39,10 +39,13 @@ pub mod pass_names {
     /// Zeroth-order pressure-gradient correction at a Large/Small interface
     /// ([`crate::interface`]; only with `SimParams::interface_sweeps > 0` and both layers).
     pub const INTERFACE_CORRECTION: &str = "interface correction";
-    /// Velocity update, advection, domain check.
+    /// Velocity update, advection, domain check; with them (one pass, `advance.rs`) the
+    /// finiteness of accelerations, velocities and positions and the largest acceleration
+    /// and speed for the next step size.
     pub const INTEGRATE: &str = "integration";
-    /// What a step checks and reports beside the passes: the time-step control (largest
-    /// speed), the finiteness, compression and wall checks, the step report's reductions.
+    /// What a step checks and reports beside the passes: the compression and wall checks,
+    /// the step report's reductions, and the largest acceleration when an `AfterVelocity`
+    /// pass runs between the velocity update and advection.
     pub const CHECKS: &str = "checks + step control";
 }
 
