@@ -105,10 +105,14 @@ pub struct Simulation {
     /// Where the Verlet lists of the last rebuild were built ([`SimParams::neighbor_skin`]);
     /// `None` when the lists are rebuilt at the next step.
     verlet: Option<Verlet>,
-    /// Whether the last step split, merged or removed particles in a pass: the next rebuild
-    /// is then made without a skin (lists that the next event would throw away again).
-    /// Particles that leave the domain do not count (the lists are rebuilt with the skin).
+    /// Whether the last step split, merged or removed particles in a pass (particles that
+    /// leave the domain do not count): the lists are rebuilt at the next step.
     events_last_step: bool,
+    /// The step of the last event and the steps between the last two: after an event the
+    /// lists are built without a skin only when events came in consecutive steps (the next
+    /// one would throw them away again); with `adaptivity.interval` 4 they serve until the
+    /// next event (`neighbor_search`).
+    events_at: (Option<u64>, Option<u64>),
     /// Scratch: the per-particle status of the advection pass (see `step`).
     status: Vec<u8>,
     /// Number of neighbour-list rebuilds (every step without a skin).
@@ -160,6 +164,7 @@ impl Simulation {
             rest_volume: Vec::new(),
             verlet: None,
             events_last_step: false,
+            events_at: (None, None),
             status: Vec::new(),
             rebuilds: 0,
             forces: Vec::new(),
@@ -555,13 +560,15 @@ impl Simulation {
     /// the others: ~0.6 x the neighbours at a skin of 0.1 of the support instead of the
     /// stencil's ~6 x. The store is re-sorted at
     /// rebuilds (when `resort_every > 0`). After a step whose passes split, merged or removed
-    /// particles, lists are built without a skin: the next event would discard them (not
-    /// after particles left the domain: the default dam break lost 108 in 103 steps, each
-    /// then paid a build without the skin and one with it, 206 of its 954 builds).
+    /// particles the lists are rebuilt, with the skin unless the last two events came in
+    /// consecutive steps (then the next event would discard them: the criteria every step,
+    /// `adaptivity.interval = 1`). Built without a skin after every event, and with the
+    /// blends' donors removed 19 steps after their event, `scenes/dam_break_adaptive.toml`
+    /// to 0.1 s built its lists 455 times in 638 steps (session 21).
     fn neighbor_search(&mut self) {
         let t = Instant::now();
         let rebuild = self.verlet_stale();
-        let mut skin = if self.events_last_step {
+        let mut skin = if self.events_last_step && self.events_at.1 == Some(1) {
             0.0
         } else {
             self.params.neighbor_skin * self.supports_present().0
@@ -735,6 +742,10 @@ impl Simulation {
             if !lists_valid {
                 self.verlet = None;
                 self.events_last_step = true;
+                let (last, gap) = self.events_at;
+                if last != Some(self.step) {
+                    self.events_at = (Some(self.step), last.map(|l| self.step - l).or(gap));
+                }
             }
         }
         Ok(outcome)

@@ -790,6 +790,7 @@ fn multi_fluid_conserves_momentum_with_two_sizes() {
         seed: 5,
         step: 0,
         blend_steps: 1,
+        remove_empty: true,
     };
     apply_events(
         sim.particles_mut(),

@@ -779,6 +779,8 @@ impl Pass for SplitMergePass {
             seed: self.config.seed,
             step: ctx.step,
             blend_steps: self.config.blend_steps,
+            // With the events, when the lists are rebuilt anyway (`EventSettings`).
+            remove_empty: self.config.runs(ctx.step),
         };
         let events = keep_children_off_walls(ctx, p, events, settings.split_radius);
         self.last.splits = events.splits.len();

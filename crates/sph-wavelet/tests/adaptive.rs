@@ -192,6 +192,7 @@ fn split_block(
         seed: 1,
         step: 1,
         blend_steps,
+        remove_empty: true,
     };
     let mut blends = Vec::new();
     let mut events = Events {

@@ -166,6 +166,7 @@ fn different_materials_never_merge() {
             seed: 1,
             step: 0,
             blend_steps: 1,
+            remove_empty: true,
         };
         let d = Domain::new(Vec3::ZERO, Vec3::new(0.3, 6.0 * S, HEIGHT))
             .with_periodic([true, true, true]);

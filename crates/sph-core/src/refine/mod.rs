@@ -264,6 +264,14 @@ pub struct EventSettings {
     /// Steps `K >= 1` over which the mass moves from the old particles to the new ones
     /// ([`Blend`]); 1 is the paper's instantaneous event.
     pub blend_steps: u32,
+    /// Whether this call may finish blends (their last stage empties the donors, which are
+    /// removed). Otherwise a blend's last stage waits for a call that may: the adaptive pass
+    /// lets only the steps its criteria run finish blends, when the neighbour lists are
+    /// rebuilt anyway. (Finished 19 steps after their event, with `K = 20` and the criteria
+    /// every 4 steps, blends made the lists be rebuilt twice per interval:
+    /// `scenes/dam_break_adaptive.toml`, session 21. An empty donor cannot wait instead: the
+    /// multi-fluid force divides by the mass.)
+    pub remove_empty: bool,
 }
 
 /// A mass transfer in progress: temporal blending after Orthmann & Kolb (2012), "Temporal
@@ -313,9 +321,10 @@ pub fn index_by_id(p: &Particles) -> Vec<u32> {
 }
 
 /// Runs one stage of every blend and returns the mask of donors that are now empty (to be
-/// removed by the caller). Finished blends, and blends whose receivers all left the domain,
-/// are dropped from `blends`; a donor that left the domain took its mass with it.
-fn advance_blends(p: &mut Particles, blends: &mut Vec<Blend>) -> Vec<bool> {
+/// removed by the caller); without `remove_empty` a blend's last stage waits. Finished
+/// blends, and blends whose receivers all left the domain, are dropped from `blends`; a
+/// donor that left the domain took its mass with it.
+fn advance_blends(p: &mut Particles, blends: &mut Vec<Blend>, remove_empty: bool) -> Vec<bool> {
     let mut keep = vec![true; p.len()];
     if blends.is_empty() {
         return keep;
@@ -332,6 +341,9 @@ fn advance_blends(p: &mut Particles, blends: &mut Vec<Blend>) -> Vec<bool> {
         let receivers: Vec<usize> = b.receivers.iter().filter_map(|&r| find(r)).collect();
         if receivers.is_empty() {
             return false;
+        }
+        if b.done + 1 >= b.steps && !remove_empty {
+            return true;
         }
         b.done += 1;
         let (t, k) = (b.done as Real, b.steps as Real);
@@ -452,7 +464,7 @@ pub fn apply_events(
     for (g, m) in events.merges.iter().zip(&merged) {
         add(particles, g, std::slice::from_ref(m));
     }
-    let keep = advance_blends(particles, blends);
+    let keep = advance_blends(particles, blends, s.remove_empty);
     let removed = keep.iter().filter(|k| !**k).count();
     if removed > 0 {
         particles.retain(&keep);
@@ -587,7 +599,7 @@ mod tests {
             let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
             let before = p.clone();
             let applied = apply_events(&mut p, &d, &Events { splits: splits.clone(), merges: merges.clone(), ..Events::default() },
-                &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3, blend_steps: 1 },
+                &EventSettings { split_count, split_radius: 0.01, weighting, seed, step: 3, blend_steps: 1, remove_empty: true },
                 &mut Vec::new());
             let merged_away: usize = merges.iter().map(|g| g.len() - 1).sum();
             prop_assert_eq!(p.len(), n + splits.len() * (split_count - 1) - merged_away);
@@ -637,7 +649,7 @@ mod tests {
             let (m0, p0) = (p.total_mass(), p.total_momentum());
             let pscale: Real = (0..n).map(|i| p.mass[i] * p.v[i].length()).sum();
             let s = EventSettings { split_count, split_radius: 0.01, weighting: MergeWeighting::Mass,
-                seed, step: 0, blend_steps };
+                seed, step: 0, blend_steps, remove_empty: true };
             let mut blends = Vec::new();
             let events = Events { splits: splits.clone(), merges: merges.clone(), ..Events::default() };
             let mut applied = apply_events(&mut p, &d, &events, &s, &mut blends);
@@ -701,6 +713,7 @@ mod tests {
                 seed: 0,
                 step: 0,
                 blend_steps: 1,
+                remove_empty: true,
             },
             &mut Vec::new(),
         );
@@ -709,5 +722,57 @@ mod tests {
             assert_eq!(p.column(c)[k], 1.0);
         }
         assert_eq!(p.column(c)[a.merged.start], 0.0);
+    }
+
+    /// A blend's last stage waits through calls that may not finish blends (the donor keeps
+    /// its last share: no donor is ever left without mass) and is taken at the first one
+    /// that may, which removes the donor; mass is conserved throughout.
+    #[test]
+    fn a_blend_finishes_only_in_a_call_that_may() {
+        let d = domain();
+        let mut p = store(7, 12, 1000);
+        let m0 = p.total_mass();
+        let parent = p.id[3];
+        let settings = |remove_empty| EventSettings {
+            split_count: 2,
+            split_radius: 0.01,
+            weighting: MergeWeighting::Mass,
+            seed: 1,
+            step: 0,
+            blend_steps: 2,
+            remove_empty,
+        };
+        let split = Events {
+            splits: vec![3],
+            ..Events::default()
+        };
+        let mut blends = Vec::new();
+        // Stage 1 with the event; stage 2, the last, waits.
+        let m_parent = p.mass[3];
+        apply_events(&mut p, &d, &split, &settings(false), &mut blends);
+        for _ in 0..2 {
+            let a = apply_events(
+                &mut p,
+                &d,
+                &Events::default(),
+                &settings(false),
+                &mut blends,
+            );
+            assert_eq!(a.removed, 0);
+            let k =
+                p.id.iter()
+                    .position(|&id| id == parent)
+                    .expect("the donor stays");
+            assert_eq!(blends.len(), 1, "the last stage waits");
+            assert!(close(p.total_mass(), m0, m0));
+            assert_eq!(p.len(), 14);
+            assert_eq!(p.mass[k], 0.5 * m_parent);
+        }
+        let a = apply_events(&mut p, &d, &Events::default(), &settings(true), &mut blends);
+        assert_eq!(a.removed, 1);
+        assert!(blends.is_empty());
+        assert!(!p.id.contains(&parent));
+        assert_eq!(p.len(), 13);
+        assert!(close(p.total_mass(), m0, m0));
     }
 }
