@@ -5,7 +5,7 @@
 //! Prints the per-pass table of `Simulation::timings`, ms per step, particle-steps per second,
 //! bytes per particle and a digest of the final state (equal digests: bitwise equal runs).
 
-use sph_benches::{dam_break, dam_break_two_layers, state_digest};
+use sph_benches::{dam_break_from_env, state_digest};
 use std::time::Instant;
 
 fn main() {
@@ -13,10 +13,7 @@ fn main() {
     let across = args.first().copied().unwrap_or(sph_benches::ACROSS_12K);
     let steps = args.get(1).copied().unwrap_or(50);
     let warmup = args.get(2).copied().unwrap_or(5);
-    let mut sim = match std::env::var("LAYERS").as_deref() {
-        Ok("2") => dam_break_two_layers(across),
-        _ => dam_break(across),
-    };
+    let mut sim = dam_break_from_env(across);
     // SKIN: Verlet skin as a fraction of the support (unset: the default; 0: lists every step).
     if let Ok(s) = std::env::var("SKIN") {
         sim.set_neighbor_skin(s.parse().expect("SKIN"))

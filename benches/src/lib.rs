@@ -64,6 +64,15 @@ pub fn dam_break_with(params: SimParams) -> Simulation {
     dam_break_layers(params, 0.0)
 }
 
+/// The examples' scene: [`dam_break_two_layers`] with `LAYERS=2` in the environment,
+/// else [`dam_break`].
+pub fn dam_break_from_env(across: usize) -> Simulation {
+    match std::env::var("LAYERS").as_deref() {
+        Ok("2") => dam_break_two_layers(across),
+        _ => dam_break(across),
+    }
+}
+
 /// The dam break with its top two Large spacings in Small particles (spacing `s / cbrt(n)`,
 /// mass `m / n`, `n` the default `split_count`), as the distance criterion refines a column
 /// at rest: both layers' kernels in every pair loop (the passes' general form).

@@ -13,6 +13,7 @@
 //! [`Stage::AfterVelocity`](crate::pass::Stage) pass runs in between.
 
 use crate::domain::Domain;
+use crate::force::acceleration_magnitude;
 use crate::math::{Real, Vec3};
 use crate::reduce::CHUNK;
 use rayon::prelude::*;
@@ -81,7 +82,7 @@ pub(crate) fn advance(
     v: &mut [Vec3],
     status: &mut Vec<u8>,
 ) -> Advanced {
-    status.clear();
+    // Every entry is written below.
     status.resize(x.len(), FINE);
     x.par_chunks_mut(CHUNK)
         .zip(v.par_chunks_mut(CHUNK))
@@ -89,18 +90,13 @@ pub(crate) fn advance(
         .enumerate()
         .map(|(c, ((x, v), status))| {
             let start = c * CHUNK;
+            let a = a.map(|a| &a[start..start + x.len()]);
             let mut found = Advanced::NONE;
             for k in 0..x.len() {
-                let i = start + k;
                 let mut s = FINE;
                 if let Some(a) = a {
-                    let a = a[i];
-                    // As `force::max_acceleration`: a NaN magnitude counts as infinite.
-                    let l = a.length();
-                    found.max_accel =
-                        found
-                            .max_accel
-                            .max(if l.is_nan() { Real::INFINITY } else { l });
+                    let a = a[k];
+                    found.max_accel = found.max_accel.max(acceleration_magnitude(a));
                     if !a.is_finite() {
                         s = ACCELERATION_NOT_FINITE;
                     }
@@ -123,7 +119,7 @@ pub(crate) fn advance(
                     FINE => {
                         let v2 = v[k].length_squared();
                         if found.fastest.is_none_or(|(f, _)| v2 > f) {
-                            found.fastest = Some((v2, i));
+                            found.fastest = Some((v2, start + k));
                         }
                     }
                     OUTSIDE => found.outside += 1,

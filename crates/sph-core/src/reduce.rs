@@ -54,18 +54,6 @@ pub fn sum_and_max_idx(n: usize, f: impl Fn(usize) -> (Real, Real) + Sync) -> (R
         .fold((0.0, 0.0), |(s, m), (a, b)| (s + a, m.max(b)))
 }
 
-/// How many `i` in `0..n` have each of the two flags of `f(i)`, in one chunked scan (counts
-/// are exact, so any thread count gives them).
-pub fn count_two(n: usize, f: impl Fn(usize) -> [bool; 2] + Sync) -> [usize; 2] {
-    chunks(n)
-        .map(|r| {
-            r.map(&f).fold([0, 0], |[a, b], [x, y]| {
-                [a + usize::from(x), b + usize::from(y)]
-            })
-        })
-        .reduce(|| [0, 0], |[a, b], [x, y]| [a + x, b + y])
-}
-
 /// `max f(i)` (0 for empty input). Max is exact, so no chunking is needed for determinism.
 pub fn max_idx(n: usize, f: impl Fn(usize) -> Real + Sync + Send) -> Real {
     (0..n).into_par_iter().map(f).reduce(|| 0.0, Real::max)
@@ -119,21 +107,5 @@ mod tests {
             assert_eq!(m.to_bits(), max_idx(n, |i| f(i).1).to_bits());
         }
         assert_eq!(sum_and_max_idx(0, f), (0.0, 0.0));
-    }
-
-    /// Both counts of `count_two` against serial counts, for any thread count.
-    #[test]
-    fn count_two_counts_each_flag() {
-        let n = 4 * CHUNK + 9;
-        let f = |i: usize| [i % 7 == 3, i.is_multiple_of(5) || i == n - 1];
-        let want = [
-            (0..n).filter(|&i| f(i)[0]).count(),
-            (0..n).filter(|&i| f(i)[1]).count(),
-        ];
-        assert!(want[0] > 0 && want[1] > 0);
-        for threads in [1, 2, 4] {
-            assert_eq!(in_pool(threads, || count_two(n, f)), want);
-        }
-        assert_eq!(count_two(0, |_| [true, true]), [0, 0]);
     }
 }

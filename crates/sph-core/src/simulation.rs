@@ -108,11 +108,11 @@ pub struct Simulation {
     /// Whether the last step split, merged or removed particles in a pass (particles that
     /// leave the domain do not count): the lists are rebuilt at the next step.
     events_last_step: bool,
-    /// The step of the last event and the steps between the last two: after an event the
-    /// lists are built without a skin only when events came in consecutive steps (the next
-    /// one would throw them away again); with `adaptivity.interval` 4 they serve until the
-    /// next event (`neighbor_search`).
-    events_at: (Option<u64>, Option<u64>),
+    /// The step of the last event, and whether the event before it was in the step before:
+    /// after an event the lists are built without a skin only when events came in
+    /// consecutive steps (the next one would throw them away again); with
+    /// `adaptivity.interval` 4 they serve until the next event (`neighbor_search`).
+    events_at: (Option<u64>, bool),
     /// Scratch: the per-particle status of the advection pass (see `step`).
     status: Vec<u8>,
     /// Number of neighbour-list rebuilds (every step without a skin).
@@ -164,7 +164,7 @@ impl Simulation {
             rest_volume: Vec::new(),
             verlet: None,
             events_last_step: false,
-            events_at: (None, None),
+            events_at: (None, false),
             status: Vec::new(),
             rebuilds: 0,
             forces: Vec::new(),
@@ -568,7 +568,7 @@ impl Simulation {
     fn neighbor_search(&mut self) {
         let t = Instant::now();
         let rebuild = self.verlet_stale();
-        let mut skin = if self.events_last_step && self.events_at.1 == Some(1) {
+        let mut skin = if self.events_last_step && self.events_at.1 {
             0.0
         } else {
             self.params.neighbor_skin * self.supports_present().0
@@ -742,9 +742,10 @@ impl Simulation {
             if !lists_valid {
                 self.verlet = None;
                 self.events_last_step = true;
-                let (last, gap) = self.events_at;
+                let (last, consecutive) = self.events_at;
                 if last != Some(self.step) {
-                    self.events_at = (Some(self.step), last.map(|l| self.step - l).or(gap));
+                    let after_last = last.map_or(consecutive, |l| l + 1 == self.step);
+                    self.events_at = (Some(self.step), after_last);
                 }
             }
         }

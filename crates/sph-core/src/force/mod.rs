@@ -333,12 +333,16 @@ impl<K: Kernel, const PERIODIC: bool, const SINGLE: bool, const MULTI: bool>
 /// is not finite (a NaN magnitude would be skipped by the maximum, and the step would report
 /// the velocity it makes instead of the acceleration).
 pub(crate) fn max_acceleration(a: &[Vec3]) -> Real {
-    crate::reduce::max_idx(a.len(), |i| {
-        // A NaN or infinite component gives a NaN or infinite magnitude: one test, not
-        // three (the checks of a 12k step 1.05-1.06 x with `Vec3::is_finite`, A/B).
-        let l = a[i].length();
-        if l.is_nan() { Real::INFINITY } else { l }
-    })
+    crate::reduce::max_idx(a.len(), |i| acceleration_magnitude(a[i]))
+}
+
+/// `|a|` as [`max_acceleration`] takes it: infinite where it is NaN. A NaN or infinite
+/// component gives a NaN or infinite magnitude: one test, not three (the checks of a 12k
+/// step 1.05-1.06 x with `Vec3::is_finite`, A/B).
+#[inline(always)]
+pub(crate) fn acceleration_magnitude(a: Vec3) -> Real {
+    let l = a.length();
+    if l.is_nan() { Real::INFINITY } else { l }
 }
 
 #[cfg(test)]
