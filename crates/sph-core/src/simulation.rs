@@ -26,6 +26,16 @@ use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
+/// Two layers share cells of the Large support (a 3x3x3 stencil for every query) when its
+/// widened support is less than this many times the Small one's; above it the cells have the
+/// Small support. Measured on `scenes/dam_break_adaptive.toml` to 0.1 s (list build per call,
+/// Small cells -> shared cells, session 22): split into n = 2 (support ratio 1.24) 12.9 ->
+/// 7.6 ms, n = 3 (1.40) 16.4 -> 8.5, n = 4 (1.53) 29.9 -> 20.0, n = 5 (1.65) 44.3 -> 24.4,
+/// n = 6 (1.74) 35.1 -> 34.1, n = 8 (1.91) 51.3 -> 57.1: the two meet near 1.74. (With
+/// Small cells a Large query gathers 125 cells of a few points each, and the gather, not the
+/// distance tests, was most of the build.)
+const SHARED_CELL_RATIO: Real = 1.7;
+
 /// Names of the built-in passes, as they appear in [`PassTimings`].
 pub mod pass_names {
     /// Grid update, Morton re-sort and neighbour lists.
@@ -230,20 +240,26 @@ impl Simulation {
         self.grid_cell = cell;
     }
 
-    /// Cells as wide as the *smallest* support of the layers present (plus the skin), with a
-    /// stencil that reaches the largest: when every particle is Small (a fully refined
-    /// region, or a scene of Small particles), or most are, cells of the Large support would
-    /// hold `n` times the candidates a Small particle needs (measured on the adaptive dam
-    /// break, all split, n = 8: 47 ms against 4.5 ms per search at the same count). With both
-    /// layers present the cells have the Small support and a 5x5x5 stencil
-    /// ([`NeighborGrid::with_radius`]); a Small query visits only the Large points of the
-    /// outer ring. Changes only when a layer appears or disappears or the skin changes; if the
+    /// Cells for the supports of the layers present (plus the skin). When every particle is
+    /// Small (a fully refined region, or a scene of Small particles) the cells have the Small
+    /// support: cells of the Large one would hold `n` times the candidates a Small particle
+    /// needs (measured on the adaptive dam break, all split, n = 8: 47 ms against 4.5 ms per
+    /// search at the same count). With both layers present, the cells have the Large support
+    /// and a 3x3x3 stencil when the Large widened support is less than
+    /// [`SHARED_CELL_RATIO`] times the Small one, else the Small support and a 5x5x5 stencil
+    /// ([`NeighborGrid::with_radius`]; a Small query then visits only the Large points of the
+    /// outer ring). Changes only when a layer appears or disappears or the skin changes; if the
     /// finer grid would have too many cells, the full-support one stays, and if no grid holds
     /// the skin (a periodic axis shorter than twice the widened radius) the lists go without
     /// one. Returns the skin the grid holds.
     fn fit_grid_to_layers(&mut self, skin: Real) -> Real {
         let (h, radius) = self.supports_present();
-        let want = (h + skin, radius + skin);
+        let (small, large) = (h + skin, radius + skin);
+        let want = if large < SHARED_CELL_RATIO * small {
+            (large, large)
+        } else {
+            (small, large)
+        };
         if want == self.grid_cell {
             return skin;
         }

@@ -88,6 +88,11 @@ impl Image {
 
 /// The candidates of one stencil in visiting order, padded to a multiple of [`LANES`] with
 /// points at infinity (which pass no radius test).
+///
+/// The buffers only grow: `len` counts the candidates, and a gather writes each cell's points
+/// into room made once per cell, one loop for all columns. (Filled a `Vec::extend` per
+/// column and cell, a two-class stencil of 125 cells of ~3.5 points cost ~1.5 us per Large
+/// query, five times its distance tests: session 22.)
 #[derive(Default)]
 struct Candidates {
     x: Vec<Real>,
@@ -99,70 +104,113 @@ struct Candidates {
     r2: Vec<Real>,
     /// The same for the sure radius ([`Sure`]), when there is one.
     sr2: Vec<Real>,
+    len: usize,
 }
 
 impl Candidates {
     #[inline(always)]
     fn clear(&mut self) {
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        self.index.clear();
-        self.r2.clear();
-        self.sr2.clear();
+        self.len = 0;
     }
 
     #[inline(always)]
     fn len(&self) -> usize {
-        self.index.len()
+        self.len
     }
 
+    /// Room for `n` more candidates and the padding behind them.
     #[inline(always)]
-    fn push(&mut self, j: u32, p: Vec3) {
-        self.x.push(p.x);
-        self.y.push(p.y);
-        self.z.push(p.z);
-        self.index.push(j);
+    fn room(&mut self, n: usize) {
+        let want = self.len + n + LANES;
+        if self.index.len() < want {
+            let want = want.max(2 * self.index.len());
+            self.x.resize(want, 0.0);
+            self.y.resize(want, 0.0);
+            self.z.resize(want, 0.0);
+            self.index.resize(want, 0);
+            self.r2.resize(want, 0.0);
+            self.sr2.resize(want, 0.0);
+        }
     }
 
     /// Appends the points `span` of `x` (a cell of a grid-ordered store).
     #[inline(always)]
     fn push_span(&mut self, x: &[Vec3], span: Range<usize>) {
-        let p = &x[span.clone()];
-        self.x.extend(p.iter().map(|p| p.x));
-        self.y.extend(p.iter().map(|p| p.y));
-        self.z.extend(p.iter().map(|p| p.z));
-        self.index.extend(span.map(|j| j as u32));
+        self.room(span.len());
+        let (k, n) = (self.len, span.len());
+        let (xs, ys, zs) = (
+            &mut self.x[k..k + n],
+            &mut self.y[k..k + n],
+            &mut self.z[k..k + n],
+        );
+        for (m, p) in x[span.clone()].iter().enumerate() {
+            (xs[m], ys[m], zs[m]) = (p.x, p.y, p.z);
+        }
+        for (i, j) in self.index[k..k + n].iter_mut().zip(span) {
+            *i = j as u32;
+        }
+        self.len += n;
     }
 
-    /// Appends the points `span` of `x` for which `keep(j)`.
+    /// Appends the points `span` of `x` (a cell of a grid-ordered store) for which
+    /// `keep(j)`, in order.
     #[inline(always)]
     fn push_span_if(&mut self, x: &[Vec3], span: Range<usize>, keep: impl Fn(usize) -> bool) {
-        for j in span.filter(|&j| keep(j)) {
-            self.push(j as u32, x[j]);
+        self.room(span.len());
+        for j in span {
+            let (k, p) = (self.len, x[j]);
+            (self.x[k], self.y[k], self.z[k], self.index[k]) = (p.x, p.y, p.z, j as u32);
+            self.len += usize::from(keep(j));
         }
     }
 
     /// Appends the points `points` of `x`.
     #[inline(always)]
     fn push_points(&mut self, x: &[Vec3], points: &[u32]) {
-        self.x.extend(points.iter().map(|&j| x[j as usize].x));
-        self.y.extend(points.iter().map(|&j| x[j as usize].y));
-        self.z.extend(points.iter().map(|&j| x[j as usize].z));
-        self.index.extend_from_slice(points);
+        self.room(points.len());
+        let k = self.len;
+        let n = points.len();
+        let (xs, ys, zs) = (
+            &mut self.x[k..k + n],
+            &mut self.y[k..k + n],
+            &mut self.z[k..k + n],
+        );
+        for (m, &j) in points.iter().enumerate() {
+            let p = x[j as usize];
+            (xs[m], ys[m], zs[m]) = (p.x, p.y, p.z);
+        }
+        self.index[k..k + n].copy_from_slice(points);
+        self.len += n;
+    }
+
+    /// Writes the squared pair radii `row[class(j)]` (and `sure_row[class(j)]`) of the
+    /// candidates from position `from` on.
+    #[inline(always)]
+    fn limits(
+        &mut self,
+        from: usize,
+        class: impl Fn(usize) -> usize,
+        row: &[Real],
+        sure_row: Option<&[Real]>,
+    ) {
+        let n = self.len;
+        for k in from..n {
+            let c = class(self.index[k] as usize);
+            self.r2[k] = row[c];
+            if let Some(sr) = sure_row {
+                self.sr2[k] = sr[c];
+            }
+        }
     }
 
     #[inline(always)]
     fn pad(&mut self) {
-        while !self.len().is_multiple_of(LANES) {
-            if !self.r2.is_empty() {
-                self.r2.push(0.0);
-            }
-            if !self.sr2.is_empty() {
-                self.sr2.push(0.0);
-            }
-            self.push(u32::MAX, Vec3::splat(Real::INFINITY));
+        let n = self.len.next_multiple_of(LANES);
+        for k in self.len..n {
+            (self.x[k], self.y[k], self.z[k]) = (Real::INFINITY, Real::INFINITY, Real::INFINITY);
+            (self.index[k], self.r2[k], self.sr2[k]) = (u32::MAX, 0.0, 0.0);
         }
+        self.len = n;
     }
 
     /// Appends to `out` the candidates `j` with `|x_i - x_j|^2 < lim(k)` (`k` the position of
@@ -407,14 +455,8 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                         f.push_span_if(x, grid.cell_span(c), |j| ring <= reach.class[class(j)]);
                     }
                     if !self.single {
-                        let row = &r2[a * nc..(a + 1) * nc];
-                        let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
-                        f.r2.extend(lims);
-                        if SURE {
-                            let row = &sr2[a * nc..(a + 1) * nc];
-                            let lims = f.index[from..].iter().map(|&j| row[class(j as usize)]);
-                            f.sr2.extend(lims);
-                        }
+                        let sure_row = SURE.then(|| &sr2[a * nc..(a + 1) * nc]);
+                        f.limits(from, class, &r2[a * nc..(a + 1) * nc], sure_row);
                     }
                     if ring <= reach.wall {
                         w.push_points(self.static_x, self.static_grid.cell_points(c));
