@@ -47,6 +47,20 @@ pub fn no_event_config() -> AdaptivityConfig {
     }
 }
 
+/// The thresholds of `scenes/dam_break_adaptive.toml` in units of the Large spacing `s`:
+/// split within `2 s` of the surface or above the step's 90th energy percentile, merge
+/// deeper than `4 s` and below the median, the criteria every `interval` steps. Events fire
+/// from the first evaluation on (the column's surface band splits), so Small particles are
+/// present in the steps after it.
+pub fn event_config(s: Real, interval: u32) -> AdaptivityConfig {
+    AdaptivityConfig {
+        dist_split: 2.0 * s,
+        dist_merge: 4.0 * s,
+        interval,
+        ..AdaptivityConfig::default()
+    }
+}
+
 /// Tank length of the adaptive Martin & Moyce runs (m): the front reaches it after `T ~ 4`.
 pub const MM_TANK: Real = 0.3;
 

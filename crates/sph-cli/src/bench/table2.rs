@@ -6,13 +6,21 @@
 //! `overhead` example's), the adaptive step that scene with every adaptive pass installed
 //! under `no_event_config` thresholds: every criterion and the split/merge decision run, no
 //! event fires, so both runs keep the same particles and the difference is the adaptive
-//! passes alone. Per-pass times are `Simulation::timings`.
+//! passes alone. Per-pass times are `Simulation::timings`. A third run, "with events", takes
+//! the thresholds of `scenes/dam_break_adaptive.toml` (`event_config`): the surface band
+//! splits at the first evaluation, and the steps timed after [`EVENT_WARMUP`] steps have
+//! Small particles, blends, splits and merges, and the list rebuilds that events force.
 
-use sph_core::Simulation;
+use sph_core::{Layer, Simulation};
 use sph_wavelet::refine::{AdaptivityConfig, install};
 use sph_wavelet::scenes::{
-    SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, WAVELET_PASS, dam_break_column, no_event_config,
+    SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, WAVELET_PASS, dam_break_column, event_config,
+    no_event_config,
 };
+
+/// Steps of the run with events before it is timed: the first evaluation's splits and two
+/// blends of 20 steps (`AdaptivityConfig::blend_steps`) after it.
+pub const EVENT_WARMUP: usize = 40;
 
 /// The paper's rows (SPEC §6, Table 2): particles, normal, adaptive, surface tracking,
 /// split-merge (ms per frame, one core of a 2.4 GHz Core i7).
@@ -39,6 +47,10 @@ pub struct Timing {
     pub wavelet_ms: f64,
     /// Split/merge decision and events (ms per step).
     pub split_merge_ms: f64,
+    /// Adaptive step with events (ms), after [`EVENT_WARMUP`] steps.
+    pub events_ms: f64,
+    /// Fluid particles at the end of the run with events, and how many of them are Small.
+    pub events_particles: (usize, usize),
 }
 
 /// Mean wall time per step (s) of `steps` steps after `warmup`, timings reset after warm-up.
@@ -97,6 +109,12 @@ pub fn measure(
         };
         install(&mut adaptive, config).map_err(|e| e.to_string())?;
         let adaptive_s = time_steps(&mut adaptive, warmup, steps)?;
+        let mut events = build()?;
+        let spacing = events.params().spacing;
+        install(&mut events, event_config(spacing, interval)).map_err(|e| e.to_string())?;
+        let events_s = time_steps(&mut events, EVENT_WARMUP, steps)?;
+        let p = events.particles();
+        let small = p.layer.iter().filter(|l| **l == Layer::Small).count();
         Ok(Timing {
             particles: plain.particles().len(),
             threads,
@@ -105,6 +123,8 @@ pub fn measure(
             surface_ms: pass_ms(&adaptive, &SURFACE_TRACKING_PASSES, steps),
             wavelet_ms: pass_ms(&adaptive, &[WAVELET_PASS], steps),
             split_merge_ms: pass_ms(&adaptive, &[SPLIT_MERGE_PASS], steps),
+            events_ms: 1e3 * events_s,
+            events_particles: (p.len(), small),
         })
     })
 }
@@ -112,7 +132,7 @@ pub fn measure(
 /// The markdown table: for each size, our 1-thread and 2-thread rows beside the paper's.
 pub fn markdown(rows: &[Timing]) -> String {
     let mut out = String::from(
-        "| particles | source | normal SPH (ms) | adaptive SPH (ms) | surface tracking (ms) | split-merge (ms) | wavelet energy (ms) | particle-steps/s (normal) | particle-steps/s (adaptive) | speed-up 1->2 threads (normal / adaptive) |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        "| particles | source | normal SPH (ms) | adaptive SPH (ms) | surface tracking (ms) | split-merge (ms) | wavelet energy (ms) | particle-steps/s (normal) | particle-steps/s (adaptive) | speed-up 1->2 threads (normal / adaptive) | with events (ms) | with events: particles (Small) |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|\n",
     );
     let mut sizes: Vec<usize> = rows.iter().map(|r| r.particles).collect();
     sizes.dedup();
@@ -122,7 +142,7 @@ pub fn markdown(rows: &[Timing]) -> String {
             .min_by_key(|p| p.0.abs_diff(n))
             .expect("paper rows");
         out += &format!(
-            "| {} | paper (1 thread) | {} | {} | {} | {} | - | {:.0} | {:.0} | - |\n",
+            "| {} | paper (1 thread) | {} | {} | {} | {} | - | {:.0} | {:.0} | - | - | - |\n",
             paper.0,
             paper.1,
             paper.2,
@@ -142,7 +162,7 @@ pub fn markdown(rows: &[Timing]) -> String {
                 _ => "-".into(),
             };
             out += &format!(
-                "| {} | ours ({} thread{}) | {:.1} | {:.1} | {:.1} | {:.2} | {:.1} | {:.0} | {:.0} | {} |\n",
+                "| {} | ours ({} thread{}) | {:.1} | {:.1} | {:.1} | {:.2} | {:.1} | {:.0} | {:.0} | {} | {:.1} | {} ({}) |\n",
                 r.particles,
                 r.threads,
                 if r.threads == 1 { "" } else { "s" },
@@ -153,7 +173,10 @@ pub fn markdown(rows: &[Timing]) -> String {
                 r.wavelet_ms,
                 r.particles as f64 / (r.normal_ms * 1e-3),
                 r.particles as f64 / (r.adaptive_ms * 1e-3),
-                speedup
+                speedup,
+                r.events_ms,
+                r.events_particles.0,
+                r.events_particles.1
             );
         }
     }
@@ -171,6 +194,22 @@ pub fn fastest(runs: &[Timing]) -> Option<Timing> {
         surface_ms: a.surface_ms.min(b.surface_ms),
         wavelet_ms: a.wavelet_ms.min(b.wavelet_ms),
         split_merge_ms: a.split_merge_ms.min(b.split_merge_ms),
+        events_ms: a.events_ms.min(b.events_ms),
         ..a
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The run with events has Small particles, and more particles than it started with,
+    /// when it is timed.
+    #[test]
+    fn the_run_with_events_is_timed_with_small_particles() {
+        let t = measure(2_000, 1, 3, 4, None, 4).unwrap();
+        let (n, small) = t.events_particles;
+        assert!(small > 0 && n > t.particles, "{t:?}");
+        assert!(t.events_ms > 0.0 && t.normal_ms > 0.0 && t.adaptive_ms > 0.0);
+    }
 }
