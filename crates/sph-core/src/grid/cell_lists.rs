@@ -425,6 +425,13 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         };
         let mut sure = [Vec::new(), Vec::new()];
         let nc = self.radius.len();
+        // Per query class, whether every candidate has its pair radius (and sure radius): one
+        // class, or the class of the largest radius (`max(r_i, r_j) = r_i`). Its candidates
+        // then need no limits of their own.
+        let uniform =
+            |t: &[Real], a: usize| t[a * nc..(a + 1) * nc].iter().all(|&r| r == t[a * nc]);
+        let one: [bool; 2] = [0, 1]
+            .map(|a| a < nc && (self.single || (uniform(r2, a) && (!SURE || uniform(sr2, a)))));
         let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
         let mut counts = Vec::with_capacity(n.len());
         let mut idx = Written::with_room(n.len() * 40);
@@ -454,7 +461,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                     } else if ring <= reach.some {
                         f.push_span_if(x, grid.cell_span(c), |j| ring <= reach.class[class(j)]);
                     }
-                    if !self.single {
+                    if !one[a] {
                         let sure_row = SURE.then(|| &sr2[a * nc..(a + 1) * nc]);
                         f.limits(from, class, &r2[a * nc..(a + 1) * nc], sure_row);
                     }
@@ -474,7 +481,7 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
                 let before = idx.len;
                 let image = &self.image;
                 let f = &fluid[ci];
-                let n_sure = if self.single {
+                let n_sure = if one[ci] {
                     let lim = s.splat(r2[ci * nc]);
                     let slim = s.splat(if SURE { sr2[ci * nc] } else { 0.0 });
                     let (lim, slim) = (|_| lim, |_| slim);
@@ -638,10 +645,13 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
             let xi = x[i];
             let ci = self.class(i);
             let ri = self.radius[ci].max(0.0);
-            let fluid_limit = if self.single {
-                Limit::One(r2[ci * nc])
+            // A query of the largest radius has one pair radius, `max(r_i, r_j) = r_i`, for
+            // every candidate: the one-radius test on lanes.
+            let row = &r2[ci * nc..(ci + 1) * nc];
+            let fluid_limit = if self.single || row.iter().all(|&r| r == row[0]) {
+                Limit::One(row[0])
             } else {
-                Limit::OfClass(&r2[ci * nc..(ci + 1) * nc])
+                Limit::OfClass(row)
             };
             let front = sure_front(self.sure[0], i);
             let list = fluid.of_mut(k);
