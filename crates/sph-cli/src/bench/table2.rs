@@ -11,7 +11,7 @@
 //! splits at the first evaluation, and the steps timed after [`EVENT_WARMUP`] steps have
 //! Small particles, blends, splits and merges, and the list rebuilds that events force.
 
-use sph_core::{Layer, Simulation};
+use sph_core::Simulation;
 use sph_wavelet::refine::{AdaptivityConfig, install};
 use sph_wavelet::scenes::{
     SPLIT_MERGE_PASS, SURFACE_TRACKING_PASSES, WAVELET_PASS, dam_break_column, event_config,
@@ -113,8 +113,7 @@ pub fn measure(
         let spacing = events.params().spacing;
         install(&mut events, event_config(spacing, interval)).map_err(|e| e.to_string())?;
         let events_s = time_steps(&mut events, EVENT_WARMUP, steps)?;
-        let p = events.particles();
-        let small = p.layer.iter().filter(|l| **l == Layer::Small).count();
+        let [large, small] = events.particles().count_per_layer();
         Ok(Timing {
             particles: plain.particles().len(),
             threads,
@@ -124,7 +123,7 @@ pub fn measure(
             wavelet_ms: pass_ms(&adaptive, &[WAVELET_PASS], steps),
             split_merge_ms: pass_ms(&adaptive, &[SPLIT_MERGE_PASS], steps),
             events_ms: 1e3 * events_s,
-            events_particles: (p.len(), small),
+            events_particles: (large + small, small),
         })
     })
 }

@@ -13,7 +13,7 @@
 
 use super::NeighborGrid;
 use super::NeighborLists;
-use super::neighbor_lists::{Block, ListMut, ListsMut};
+use super::neighbor_lists::{Block, ListMut, ListsMut, one_pair_radius};
 use super::neighbors::{Entry, sure_front};
 use crate::domain::Domain;
 use crate::math::{Real, Vec3};
@@ -377,7 +377,6 @@ struct Walk<'a, F> {
     class: F,
     radius: &'a [Real],
     r2: &'a [Real],
-    single: bool,
     static_grid: &'a NeighborGrid,
     static_x: &'a [Vec3],
     image: Image,
@@ -425,13 +424,9 @@ impl<F: Fn(usize) -> usize> Walk<'_, F> {
         };
         let mut sure = [Vec::new(), Vec::new()];
         let nc = self.radius.len();
-        // Per query class, whether every candidate has its pair radius (and sure radius): one
-        // class, or the class of the largest radius (`max(r_i, r_j) = r_i`). Its candidates
-        // then need no limits of their own.
-        let uniform =
-            |t: &[Real], a: usize| t[a * nc..(a + 1) * nc].iter().all(|&r| r == t[a * nc]);
-        let one: [bool; 2] = [0, 1]
-            .map(|a| a < nc && (self.single || (uniform(r2, a) && (!SURE || uniform(sr2, a)))));
+        // Per query class, whether every candidate has its pair radius and sure radius.
+        let one: [bool; 2] =
+            [0, 1].map(|a| one_pair_radius(r2, nc, a) && (!SURE || one_pair_radius(sr2, nc, a)));
         let n = grid.cell_span(cells[0]).start..grid.cell_span(cells[cells.len() - 1]).end;
         let mut counts = Vec::with_capacity(n.len());
         let mut idx = Written::with_room(n.len() * 40);
@@ -532,8 +527,7 @@ impl<F: Fn(usize) -> usize, const PERIODIC: bool, const SURE: bool> Vectorised
 
 /// The per-block fluid and static lists of `build_with_static` for a grid-ordered store
 /// (`grid.order_is_identity()`), in block order. `r2` is the `nc x nc` table of squared pair
-/// radii, `single` whether all classes have one radius; with `sure`, each list has its sure
-/// pairs first.
+/// radii; with `sure`, each list has its sure pairs first.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn build_blocks<const PERIODIC: bool>(
     grid: &NeighborGrid,
@@ -541,7 +535,6 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
     class: impl Fn(usize) -> usize + Sync,
     radius: &[Real],
     r2: &[Real],
-    single: bool,
     static_grid: &NeighborGrid,
     static_x: &[Vec3],
     sure: Option<Sure<'_>>,
@@ -573,7 +566,6 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
         class,
         radius,
         r2,
-        single,
         static_grid,
         static_x,
         image: Image::of(grid.domain()),
@@ -610,15 +602,13 @@ pub(super) fn build_blocks<const PERIODIC: bool>(
 
 /// What every block of [`filter_blocks`] reads: the sure fronts of the fluid and static lists
 /// (per point; empty: none), positions, radius class, radii, squared pair radii
-/// ([`super::neighbor_lists`]'s `pair_radii2`), whether there is one class only, static
-/// positions and the minimum image.
+/// ([`super::neighbor_lists`]'s `pair_radii2`), static positions and the minimum image.
 pub(super) struct Filter<'a, F> {
     pub(super) sure: [&'a [u16]; 2],
     pub(super) x: &'a [Vec3],
     pub(super) class: F,
     pub(super) radius: &'a [Real],
     pub(super) r2: &'a [Real],
-    pub(super) single: bool,
     pub(super) static_x: &'a [Vec3],
     pub(super) image: Image,
 }
@@ -640,15 +630,15 @@ impl<F: Fn(usize) -> usize> Filter<'_, F> {
         let [fluid, walls] = &mut lists;
         let [kept_fluid, kept_walls] = kept;
         debug_assert!(fluid.len() == kept_fluid.len() && walls.len() == kept_walls.len());
+        // A query of one pair radius for every candidate takes the one-radius test on lanes.
+        let one: [bool; 2] = [0, 1].map(|a| one_pair_radius(r2, nc, a));
         for (k, (kf, kw)) in kept_fluid.iter_mut().zip(kept_walls).enumerate() {
             let i = first + k;
             let xi = x[i];
             let ci = self.class(i);
             let ri = self.radius[ci].max(0.0);
-            // A query of the largest radius has one pair radius, `max(r_i, r_j) = r_i`, for
-            // every candidate: the one-radius test on lanes.
             let row = &r2[ci * nc..(ci + 1) * nc];
-            let fluid_limit = if self.single || row.iter().all(|&r| r == row[0]) {
+            let fluid_limit = if one[ci] {
                 Limit::One(row[0])
             } else {
                 Limit::OfClass(row)

@@ -145,6 +145,13 @@ pub(super) fn pair_radii2(radius: &[Real]) -> (Vec<Real>, bool) {
     (r2, nc == 1 || (1..nc).all(|c| radius[c] == radius[0]))
 }
 
+/// Whether a query of class `a < nc` has one pair radius for every candidate in the table
+/// `r2` of [`pair_radii2`]: one class, or the class of the largest radius (`max(r_a, r_b) =
+/// r_a`). Its candidates then need no limits of their own.
+pub(super) fn one_pair_radius(r2: &[Real], nc: usize, a: usize) -> bool {
+    a < nc && r2[a * nc..(a + 1) * nc].iter().all(|&r| r == r2[a * nc])
+}
+
 /// The lists of consecutive points, mutable ([`NeighborLists::blocks_mut`]).
 pub(super) struct ListsMut<'a> {
     /// The lists' offsets into the whole unit array, one more than there are points.
@@ -371,7 +378,6 @@ impl NeighborLists {
                 class,
                 radius,
                 &r2,
-                single,
                 static_grid,
                 static_x,
                 sure,

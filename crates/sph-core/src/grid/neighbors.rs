@@ -132,14 +132,13 @@ impl Neighbors {
         );
         let n = x.len();
         debug_assert!(fluid.len() == n && walls.len() == n);
-        let (r2, single) = super::neighbor_lists::pair_radii2(radius);
+        let (r2, _) = super::neighbor_lists::pair_radii2(radius);
         let filter = Filter {
             sure: [&fluid.sure, &walls.sure],
             x,
             class,
             radius,
             r2: &r2,
-            single,
             static_x,
             image: Image::of(domain),
         };
